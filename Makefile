@@ -1,0 +1,44 @@
+# MILAbot: the two commands of the README, and the steps they are made of.
+#   make demo   set up this machine, build, and run the main job on the built-in default
+#   make test   set up this machine, build, and run every test (CTest, pytest, ruff, the
+#               embedded compile check, the browser tests)
+.PHONY: all setup build demo test test-native test-python lint embedded-check bench clean
+
+BUILD_DIR ?= build
+VENV := .venv
+PY := $(VENV)/bin/python
+JOBS ?= $(shell nproc)
+
+all: build
+
+setup:
+	@bash tools/setup.sh
+
+build: setup
+	@cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+	@cmake --build $(BUILD_DIR) -j $(JOBS)
+
+demo: build
+	@$(VENV)/bin/milabot demo
+
+test: build
+	@$(MAKE) --no-print-directory test-native test-python lint embedded-check
+
+test-native:
+	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+test-python:
+	@MILABOT_BUILD_DIR=$(abspath $(BUILD_DIR)) $(PY) -m pytest -q host/tests
+
+lint:
+	@$(VENV)/bin/ruff check host
+	@$(VENV)/bin/ruff format --check host
+
+embedded-check: setup
+	@$(PY) tools/embedded_check.py
+
+bench: build
+	@$(PY) bench/run_all.py
+
+clean:
+	rm -rf $(BUILD_DIR)

@@ -1,0 +1,1 @@
+"""Subcommands of `milabot`, one module each; see milabot.cli."""
