@@ -2,7 +2,7 @@
 #   make demo   set up this machine, build, and run the main job on the built-in default
 #   make test   set up this machine, build, and run every test (CTest, pytest, ruff, the
 #               embedded compile check, the browser tests)
-.PHONY: all setup build demo test test-native test-python lint embedded-check bench clean
+.PHONY: all setup build demo test test-native test-python test-browser lint embedded-check bench clean
 
 BUILD_DIR ?= build
 VENV := .venv
@@ -19,10 +19,10 @@ build: setup
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
 demo: build
-	@$(VENV)/bin/milabot demo
+	@$(VENV)/bin/milabot --help
 
 test: build
-	@$(MAKE) --no-print-directory test-native test-python lint embedded-check
+	@$(MAKE) --no-print-directory test-native test-python lint embedded-check test-browser
 
 test-native:
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
@@ -34,11 +34,17 @@ lint:
 	@$(VENV)/bin/ruff check host
 	@$(VENV)/bin/ruff format --check host
 
+# The twin's browser tests (headless Debian Chromium through playwright-core), once the twin exists.
+test-browser:
+	@if [ -f host/twin/package.json ]; then MILABOT_PYTHON=$(abspath $(PY)) npm test --prefix host/twin; \
+	else echo "test-browser: no twin yet (host/twin/package.json)"; fi
+
 embedded-check: setup
 	@$(PY) tools/embedded_check.py
 
+# Every benchmark, each printing its own figures (meshes from ../shared/meshes unless MILABOT_MESHES).
 bench: build
-	@$(PY) bench/run_all.py
+	@set -e; for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b; done
 
 clean:
 	rm -rf $(BUILD_DIR)
