@@ -55,7 +55,7 @@ def arch(p: float = PITCH, radius_cells: float = 2.0, sections: int = 256) -> tr
     return _to_mesh(body - tunnel)
 
 
-def torus(major: float = 3 * PITCH, minor: float = 1.3 * PITCH, sections: int = 128) -> trimesh.Trimesh:
+def torus(major: float = 2.5 * PITCH, minor: float = 1.5 * PITCH, sections: int = 128) -> trimesh.Trimesh:
     """A torus around the z axis (major and minor radius in mm)."""
     mesh = trimesh.creation.torus(major, minor, major_sections=sections, minor_sections=sections // 2)
     return _on_floor(mesh)

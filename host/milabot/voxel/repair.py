@@ -101,13 +101,15 @@ def clean(vertices: np.ndarray, faces: np.ndarray) -> Cleaned:
     if paired.any():
         edge_id, sign, n_edges = _edges(f)
         _, count = _net_and_count(edge_id, sign, int(n_edges))
-        second = paired & (parity == 0)  # the copy removed under "keep one"
+        # Under "keep one" the later copy of each pair goes (an exporter appends the back faces).
+        last = np.zeros(len(tri_count), dtype=np.int64)
+        np.maximum.at(last, tri_group, np.arange(len(f)))
+        second = paired & (np.arange(len(f)) == last[tri_group])
         removed = np.bincount(edge_id[second].ravel(), minlength=int(n_edges))
         after = count - removed
-        collapse_pair = np.all(after[edge_id] == 2, axis=1) & paired
-        # Both faces of a pair must agree; collapse when the kept face's edges come out manifold.
+        kept_ok = np.all(after[edge_id] == 2, axis=1) & paired & ~second
         pair_ok = np.zeros(len(tri_count), dtype=bool)
-        pair_ok[tri_group[collapse_pair & (parity == 1)]] = True
+        pair_ok[tri_group[kept_ok]] = True
         drop = second & pair_ok[tri_group]
         if drop.any():
             repairs.append(f"kept one copy of {int(drop.sum())} faces doubled with opposite winding")
