@@ -21,11 +21,14 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "milabot/bus/config.h"
 #include "milabot/bus/frame.h"
 #include "milabot/bus/status.h"
 
 namespace milabot {
 namespace bus {
+
+#if MILABOT_BUS_MASTER
 
 // The board's I2C master (Wire on the ESP32-C3; hil_mocks' simulated bus in tests).
 class I2cPort {
@@ -66,6 +69,10 @@ struct Transfer {
   Request request;
   Response response;  // valid when `result` is a wire status
   Status result;      // OK, the module's error status, or a master-side status (>= 0x80)
+  // Bookkeeping of run() (no need to set them).
+  uint8_t writes;
+  uint8_t reads;
+  uint8_t phase;
 };
 
 class BusMaster {
@@ -73,7 +80,8 @@ class BusMaster {
   explicit BusMaster(I2cPort& port, MasterConfig config = kDefaultMasterConfig);
 
   // Runs every transfer (scatter/gather with retries, see above). Returns kOk when every transfer
-  // ended OK, else the result of the first one that did not.
+  // ended OK, else the result of the first one that did not. Transfers to the same address run
+  // one after another (a module holds one request at a time).
   Status run(Transfer* transfers, size_t count);
 
   // Single transfers. `out` receives `len` bytes read. kBadArgument when a frame cannot carry it.
@@ -103,15 +111,18 @@ class BusMaster {
   void reset_stats();
 
  private:
-  enum class Phase : uint8_t { kWrite, kRead, kDone };
-  Status check_request(const Request& request) const;
-  bool write_one(Transfer& t, Phase* phase, uint8_t* frame, size_t* frame_len);
+  Status run_batch(Transfer* transfers, size_t count);
+  void write_step(Transfer& t);
+  bool read_step(Transfer& t);  // true when the transfer waits on a BUSY module
+  void finish(Transfer& t, Status result);
 
   I2cPort& port_;
   MasterConfig config_;
   MasterStats stats_;
   uint8_t next_seq_[128];
 };
+
+#endif  // MILABOT_BUS_MASTER
 
 }  // namespace bus
 }  // namespace milabot

@@ -22,6 +22,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "milabot/bus/config.h"
 #include "milabot/bus/status.h"
 
 namespace milabot {
@@ -69,9 +70,11 @@ struct Response {
 size_t request_size(const Request& request);
 inline size_t response_size(uint8_t len) { return kMinFrame + len; }
 
-// Encodes into `out` (capacity `max`); returns the frame size, or 0 when the request cannot be
-// framed (unknown op, payload too long, `out` too small).
-size_t encode_request(uint8_t address, const Request& request, uint8_t* out, size_t max);
+// Appends the CRC of address + frame[0, body) at frame[body]; returns body + 2.
+size_t seal_frame(uint8_t address, uint8_t* frame, size_t body);
+
+// Encodes into `out` (capacity `max`); returns the frame size, or 0 when the frame cannot be
+// built (unknown op, payload too long, `out` too small).
 size_t encode_response(uint8_t address, const Response& response, uint8_t* out, size_t max);
 
 // Decodes a received request of exactly `n` bytes (an I2C write has a definite length). Checks,
@@ -80,11 +83,16 @@ size_t encode_response(uint8_t address, const Response& response, uint8_t* out, 
 // still hold bytes 0 and 2 when they were received (else 0) so the error response can echo them.
 Status decode_request(uint8_t address, const uint8_t* in, size_t n, Request* out);
 
+#if MILABOT_BUS_MASTER
+// Master side (not compiled for the ATtiny, see config.h).
+size_t encode_request(uint8_t address, const Request& request, uint8_t* out, size_t max);
+
 // Decodes a response read from the bus; `n` may exceed the frame (bytes after it are ignored:
 // the master reads the size it expects, an error frame is shorter). n < 6 or n < 6 + len ->
 // SHORT_FRAME; len > 26 -> BAD_LENGTH; CRC -> BAD_CRC; status byte above 10 -> BAD_OP.
 // Returns OK when the frame is intact; the module's verdict is then `out->status`.
 Status decode_response(uint8_t address, const uint8_t* in, size_t n, Response* out);
+#endif  // MILABOT_BUS_MASTER
 
 }  // namespace bus
 }  // namespace milabot

@@ -34,6 +34,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "milabot/bus/bytes.h"
 #include "milabot/bus/frame.h"
 #include "milabot/bus/registers.h"
 #include "milabot/bus/status.h"
@@ -83,18 +84,24 @@ class RegisterFile {
 
   // Typed access to register values (module side: present values, faults, mode...). Out-of-map
   // addresses read 0 and ignore writes. No range checks: the module is trusted.
-  uint8_t get_u8(uint8_t reg) const;
-  int8_t get_i8(uint8_t reg) const;
-  uint16_t get_u16(uint8_t reg) const;
-  int16_t get_i16(uint8_t reg) const;
-  uint32_t get_u32(uint8_t reg) const;
-  int32_t get_i32(uint8_t reg) const;
-  void set_u8(uint8_t reg, uint8_t value);
-  void set_i8(uint8_t reg, int8_t value);
-  void set_u16(uint8_t reg, uint16_t value);
-  void set_i16(uint8_t reg, int16_t value);
-  void set_u32(uint8_t reg, uint32_t value);
-  void set_i32(uint8_t reg, int32_t value);
+  uint8_t get_u8(uint8_t reg) const { return fits(reg, 1) ? regs_[reg] : 0; }
+  int8_t get_i8(uint8_t reg) const { return static_cast<int8_t>(get_u8(reg)); }
+  uint16_t get_u16(uint8_t reg) const { return fits(reg, 2) ? load_u16(regs_ + reg) : 0; }
+  int16_t get_i16(uint8_t reg) const { return static_cast<int16_t>(get_u16(reg)); }
+  uint32_t get_u32(uint8_t reg) const { return fits(reg, 4) ? load_u32(regs_ + reg) : 0; }
+  int32_t get_i32(uint8_t reg) const { return static_cast<int32_t>(get_u32(reg)); }
+  void set_u8(uint8_t reg, uint8_t value) {
+    if (fits(reg, 1)) regs_[reg] = value;
+  }
+  void set_i8(uint8_t reg, int8_t value) { set_u8(reg, static_cast<uint8_t>(value)); }
+  void set_u16(uint8_t reg, uint16_t value) {
+    if (fits(reg, 2)) store_u16(regs_ + reg, value);
+  }
+  void set_i16(uint8_t reg, int16_t value) { set_u16(reg, static_cast<uint16_t>(value)); }
+  void set_u32(uint8_t reg, uint32_t value) {
+    if (fits(reg, 4)) store_u32(regs_ + reg, value);
+  }
+  void set_i32(uint8_t reg, int32_t value) { set_u32(reg, static_cast<uint32_t>(value)); }
 
   // STATUS helpers: set and clear flag bits (status_flag::...).
   uint8_t status_flags() const { return get_u8(reg::kStatus); }
@@ -115,6 +122,8 @@ class RegisterFile {
 
  private:
   enum : uint8_t { kMailboxEmpty = 0, kMailboxFull = 1 };
+
+  bool fits(uint8_t reg, unsigned size) const { return reg + size <= space_; }
 
   void execute(uint32_t now_ms);
   Status check_block(uint8_t reg, uint8_t len, bool write, const uint8_t* data) const;

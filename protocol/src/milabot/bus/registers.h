@@ -26,12 +26,15 @@
 
 #include "milabot/bus/status.h"
 
-// Register names and units are kept on the host and the 32-bit MCUs; the ATtiny gets empty
-// strings (flash) unless it defines MILABOT_BUS_NAMES.
-#if defined(__AVR__) && !defined(MILABOT_BUS_NAMES)
-#define MILABOT_BUS_TEXT(s) ""
+#include "milabot/bus/config.h"
+
+// One table entry. Names and units exist where MILABOT_BUS_NAMES is 1 (not on the ATtiny).
+#if MILABOT_BUS_NAMES
+#define MILABOT_BUS_REG(addr, type, access, min, max, reset, name, unit) \
+  {addr, RegType::type, Access::access, min, max, reset, name, unit}
 #else
-#define MILABOT_BUS_TEXT(s) s
+#define MILABOT_BUS_REG(addr, type, access, min, max, reset, name, unit) \
+  {addr, RegType::type, Access::access, min, max, reset}
 #endif
 
 namespace milabot {
@@ -66,8 +69,10 @@ struct RegisterInfo {
   int32_t min;    // writes outside [min, max] are OUT_OF_RANGE (not checked for R registers)
   int32_t max;
   int32_t reset;  // value after begin(); the module overwrites identity, state, calibration
+#if MILABOT_BUS_NAMES
   const char* name;
   const char* unit;
+#endif
 };
 
 enum class ModuleKind : uint8_t { kUnknown = 0, kJoint = 1, kFoot = 2, kCarrier = 3 };
@@ -113,18 +118,18 @@ constexpr uint16_t fault_mask(uint8_t bit) { return static_cast<uint16_t>(1u << 
 
 // clang-format off
 #define MILABOT_BUS_COMMON_REGISTERS                                                            \
-  {0x00, RegType::kU8,  Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("MODULE_KIND"), MILABOT_BUS_TEXT("enum ModuleKind")}, \
-  {0x01, RegType::kU8,  Access::kR,  0, 0, 1, MILABOT_BUS_TEXT("PROTOCOL_VERSION"), MILABOT_BUS_TEXT("")},           \
-  {0x02, RegType::kU16, Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("FW_VERSION"), MILABOT_BUS_TEXT("major<<8|minor")},  \
-  {0x04, RegType::kU32, Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("UID"), MILABOT_BUS_TEXT("")},                       \
-  {0x08, RegType::kU16, Access::kRW, 0, 10000, 200, MILABOT_BUS_TEXT("WATCHDOG_TIMEOUT_MS"), MILABOT_BUS_TEXT("ms, 0 = off")}, \
-  {0x0A, RegType::kU16, Access::kW,  0xC1EA, 0xC1EA, 0, MILABOT_BUS_TEXT("CLEAR_FAULTS"), MILABOT_BUS_TEXT("magic 0xC1EA")}, \
-  {0x0C, RegType::kU16, Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("BUS_ERRORS"), MILABOT_BUS_TEXT("count")},            \
-  {0x0E, RegType::kU8,  Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("LAST_ERROR"), MILABOT_BUS_TEXT("enum Status")},      \
-  {0x0F, RegType::kU8,  Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("BUS_ADDRESS"), MILABOT_BUS_TEXT("7-bit address")},   \
-  {0x10, RegType::kU8,  Access::kRW, 0, 0x03, 0x01, MILABOT_BUS_TEXT("STATUS"), MILABOT_BUS_TEXT("flags, write 1 to clear")}, \
-  {0x11, RegType::kU8,  Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("FAULT_CODE"), MILABOT_BUS_TEXT("fault bit + 1, 0 = none")}, \
-  {0x12, RegType::kU16, Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("FAULT_BITS"), MILABOT_BUS_TEXT("bit field")}
+  MILABOT_BUS_REG(0x00, kU8,  kR,  0, 0, 0, "MODULE_KIND", "enum ModuleKind"), \
+  MILABOT_BUS_REG(0x01, kU8,  kR,  0, 0, 1, "PROTOCOL_VERSION", ""),           \
+  MILABOT_BUS_REG(0x02, kU16, kR,  0, 0, 0, "FW_VERSION", "major<<8|minor"),  \
+  MILABOT_BUS_REG(0x04, kU32, kR,  0, 0, 0, "UID", ""),                       \
+  MILABOT_BUS_REG(0x08, kU16, kRW, 0, 10000, 200, "WATCHDOG_TIMEOUT_MS", "ms, 0 = off"), \
+  MILABOT_BUS_REG(0x0A, kU16, kW,  0xC1EA, 0xC1EA, 0, "CLEAR_FAULTS", "magic 0xC1EA"), \
+  MILABOT_BUS_REG(0x0C, kU16, kR,  0, 0, 0, "BUS_ERRORS", "count"),            \
+  MILABOT_BUS_REG(0x0E, kU8,  kR,  0, 0, 0, "LAST_ERROR", "enum Status"),      \
+  MILABOT_BUS_REG(0x0F, kU8,  kR,  0, 0, 0, "BUS_ADDRESS", "7-bit address"),   \
+  MILABOT_BUS_REG(0x10, kU8,  kRW, 0, 0x03, 0x01, "STATUS", "flags, write 1 to clear"), \
+  MILABOT_BUS_REG(0x11, kU8,  kR,  0, 0, 0, "FAULT_CODE", "fault bit + 1, 0 = none"), \
+  MILABOT_BUS_REG(0x12, kU16, kR,  0, 0, 0, "FAULT_BITS", "bit field")
 // clang-format on
 
 constexpr RegisterInfo kCommonRegisters[] = {MILABOT_BUS_COMMON_REGISTERS};
@@ -208,33 +213,33 @@ constexpr uint8_t kJointTargetBlockLen = 6;   // WRITE 0x22..0x27
 // clang-format off
 constexpr RegisterInfo kJointRegisters[] = {
   MILABOT_BUS_COMMON_REGISTERS,
-  {0x14, RegType::kU8,  Access::kRW, 0, 3, 4, MILABOT_BUS_TEXT("MODE"), MILABOT_BUS_TEXT("enum JointMode")},
-  {0x15, RegType::kU8,  Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("TEMPERATURE_FLAGS"), MILABOT_BUS_TEXT("bits")},
-  {0x16, RegType::kI32, Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("PRESENT_POSITION"), MILABOT_BUS_TEXT("1e-4 rad")},
-  {0x1A, RegType::kI16, Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("PRESENT_VELOCITY"), MILABOT_BUS_TEXT("1e-3 rad/s")},
-  {0x1C, RegType::kI16, Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("PRESENT_CURRENT"), MILABOT_BUS_TEXT("mA")},
-  {0x1E, RegType::kI16, Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("TRACKING_ERROR"), MILABOT_BUS_TEXT("1e-4 rad")},
-  {0x20, RegType::kU16, Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("SUPPLY_VOLTAGE"), MILABOT_BUS_TEXT("mV")},
-  {0x22, RegType::kI32, Access::kRW, -125664, 125664, 0, MILABOT_BUS_TEXT("TARGET_POSITION"), MILABOT_BUS_TEXT("1e-4 rad")},
-  {0x26, RegType::kU16, Access::kRW, 0, 60000, 0, MILABOT_BUS_TEXT("MOVE_DURATION_MS"), MILABOT_BUS_TEXT("ms, 0 = fastest")},
-  {0x28, RegType::kU16, Access::kRW, 1, 20000, 1500, MILABOT_BUS_TEXT("VELOCITY_LIMIT"), MILABOT_BUS_TEXT("1e-3 rad/s")},
-  {0x2A, RegType::kU16, Access::kRW, 1, 60000, 6000, MILABOT_BUS_TEXT("ACCEL_LIMIT"), MILABOT_BUS_TEXT("1e-3 rad/s^2")},
-  {0x2C, RegType::kI32, Access::kRW, -125664, 125664, -28000, MILABOT_BUS_TEXT("POSITION_MIN"), MILABOT_BUS_TEXT("1e-4 rad")},
-  {0x30, RegType::kI32, Access::kRW, -125664, 125664, 28000, MILABOT_BUS_TEXT("POSITION_MAX"), MILABOT_BUS_TEXT("1e-4 rad")},
-  {0x34, RegType::kU16, Access::kRW, 0, 5000, 1200, MILABOT_BUS_TEXT("CURRENT_LIMIT"), MILABOT_BUS_TEXT("mA")},
-  {0x36, RegType::kU16, Access::kRW, 0, 12000, 7000, MILABOT_BUS_TEXT("VOLTAGE_LIMIT"), MILABOT_BUS_TEXT("mV")},
-  {0x38, RegType::kU16, Access::kRW, 0, 65535, 20000, MILABOT_BUS_TEXT("KP"), MILABOT_BUS_TEXT("1e-3 1/s")},
-  {0x3A, RegType::kU16, Access::kRW, 0, 65535, 40000, MILABOT_BUS_TEXT("KI"), MILABOT_BUS_TEXT("1e-3 1/s^2")},
-  {0x3C, RegType::kU16, Access::kRW, 0, 65535, 0, MILABOT_BUS_TEXT("KD"), MILABOT_BUS_TEXT("1e-3")},
-  {0x3E, RegType::kU16, Access::kRW, 1, 31416, 1500, MILABOT_BUS_TEXT("TRACKING_ERROR_BOUND"), MILABOT_BUS_TEXT("1e-4 rad")},
-  {0x40, RegType::kU16, Access::kRW, 1, 31416, 800, MILABOT_BUS_TEXT("SLIP_BOUND"), MILABOT_BUS_TEXT("1e-4 rad")},
-  {0x42, RegType::kU16, Access::kRW, 0, 62831, 0, MILABOT_BUS_TEXT("CAL_ZERO_ELECTRIC_ANGLE"), MILABOT_BUS_TEXT("1e-4 rad electrical")},
-  {0x44, RegType::kI8,  Access::kRW, -1, 1, 0, MILABOT_BUS_TEXT("CAL_DIRECTION"), MILABOT_BUS_TEXT("-1/+1, 0 = unknown")},
-  {0x45, RegType::kU8,  Access::kRW, 0, 1, 0, MILABOT_BUS_TEXT("CAL_VALID"), MILABOT_BUS_TEXT("0/1")},
-  {0x46, RegType::kU16, Access::kRW, 0, 16383, 0, MILABOT_BUS_TEXT("CAL_OUTPUT_OFFSET"), MILABOT_BUS_TEXT("AS5047 counts")},
-  {0x48, RegType::kU16, Access::kW,  0x5AFE, 0x5AFE, 0, MILABOT_BUS_TEXT("CALIBRATION_SAVE"), MILABOT_BUS_TEXT("magic 0x5AFE")},
-  {0x4A, RegType::kU32, Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("DRIVER_STATUS"), MILABOT_BUS_TEXT("DRV8316 raw")},
-  {0x4E, RegType::kI16, Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("MOTOR_OUTPUT_SLIP"), MILABOT_BUS_TEXT("1e-4 rad")},
+  MILABOT_BUS_REG(0x14, kU8,  kRW, 0, 3, 4, "MODE", "enum JointMode"),
+  MILABOT_BUS_REG(0x15, kU8,  kR,  0, 0, 0, "TEMPERATURE_FLAGS", "bits"),
+  MILABOT_BUS_REG(0x16, kI32, kR,  0, 0, 0, "PRESENT_POSITION", "1e-4 rad"),
+  MILABOT_BUS_REG(0x1A, kI16, kR,  0, 0, 0, "PRESENT_VELOCITY", "1e-3 rad/s"),
+  MILABOT_BUS_REG(0x1C, kI16, kR,  0, 0, 0, "PRESENT_CURRENT", "mA"),
+  MILABOT_BUS_REG(0x1E, kI16, kR,  0, 0, 0, "TRACKING_ERROR", "1e-4 rad"),
+  MILABOT_BUS_REG(0x20, kU16, kR,  0, 0, 0, "SUPPLY_VOLTAGE", "mV"),
+  MILABOT_BUS_REG(0x22, kI32, kRW, -125664, 125664, 0, "TARGET_POSITION", "1e-4 rad"),
+  MILABOT_BUS_REG(0x26, kU16, kRW, 0, 60000, 0, "MOVE_DURATION_MS", "ms, 0 = fastest"),
+  MILABOT_BUS_REG(0x28, kU16, kRW, 1, 20000, 1500, "VELOCITY_LIMIT", "1e-3 rad/s"),
+  MILABOT_BUS_REG(0x2A, kU16, kRW, 1, 60000, 6000, "ACCEL_LIMIT", "1e-3 rad/s^2"),
+  MILABOT_BUS_REG(0x2C, kI32, kRW, -125664, 125664, -28000, "POSITION_MIN", "1e-4 rad"),
+  MILABOT_BUS_REG(0x30, kI32, kRW, -125664, 125664, 28000, "POSITION_MAX", "1e-4 rad"),
+  MILABOT_BUS_REG(0x34, kU16, kRW, 0, 5000, 1200, "CURRENT_LIMIT", "mA"),
+  MILABOT_BUS_REG(0x36, kU16, kRW, 0, 12000, 7000, "VOLTAGE_LIMIT", "mV"),
+  MILABOT_BUS_REG(0x38, kU16, kRW, 0, 65535, 20000, "KP", "1e-3 1/s"),
+  MILABOT_BUS_REG(0x3A, kU16, kRW, 0, 65535, 40000, "KI", "1e-3 1/s^2"),
+  MILABOT_BUS_REG(0x3C, kU16, kRW, 0, 65535, 0, "KD", "1e-3"),
+  MILABOT_BUS_REG(0x3E, kU16, kRW, 1, 31416, 1500, "TRACKING_ERROR_BOUND", "1e-4 rad"),
+  MILABOT_BUS_REG(0x40, kU16, kRW, 1, 31416, 800, "SLIP_BOUND", "1e-4 rad"),
+  MILABOT_BUS_REG(0x42, kU16, kRW, 0, 62831, 0, "CAL_ZERO_ELECTRIC_ANGLE", "1e-4 rad electrical"),
+  MILABOT_BUS_REG(0x44, kI8,  kRW, -1, 1, 0, "CAL_DIRECTION", "-1/+1, 0 = unknown"),
+  MILABOT_BUS_REG(0x45, kU8,  kRW, 0, 1, 0, "CAL_VALID", "0/1"),
+  MILABOT_BUS_REG(0x46, kU16, kRW, 0, 16383, 0, "CAL_OUTPUT_OFFSET", "AS5047 counts"),
+  MILABOT_BUS_REG(0x48, kU16, kW,  0x5AFE, 0x5AFE, 0, "CALIBRATION_SAVE", "magic 0x5AFE"),
+  MILABOT_BUS_REG(0x4A, kU32, kR,  0, 0, 0, "DRIVER_STATUS", "DRV8316 raw"),
+  MILABOT_BUS_REG(0x4E, kI16, kR,  0, 0, 0, "MOTOR_OUTPUT_SLIP", "1e-4 rad"),
 };
 // clang-format on
 
@@ -294,21 +299,21 @@ constexpr uint8_t kGripperCommandBlockLen = 3;  // WRITE 0x1B..0x1D (COMMAND + U
 // clang-format off
 constexpr RegisterInfo kGripperRegisters[] = {
   MILABOT_BUS_COMMON_REGISTERS,
-  {0x14, RegType::kU8,  Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("STATE"), MILABOT_BUS_TEXT("enum GripperState")},
-  {0x15, RegType::kU16, Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("POSITION"), MILABOT_BUS_TEXT("ADC counts")},
-  {0x17, RegType::kI16, Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("POSITION_PERMILLE"), MILABOT_BUS_TEXT("0 closed..1000 open")},
-  {0x19, RegType::kU16, Access::kR,  0, 0, 0, MILABOT_BUS_TEXT("SERVO_US"), MILABOT_BUS_TEXT("us")},
-  {0x1B, RegType::kU8,  Access::kRW, 1, 3, 0, MILABOT_BUS_TEXT("COMMAND"), MILABOT_BUS_TEXT("enum GripperCommand")},
-  {0x1C, RegType::kU16, Access::kW,  0, 65535, 0, MILABOT_BUS_TEXT("UNLOCK"), MILABOT_BUS_TEXT("magic 0xA55A")},
-  {0x1E, RegType::kU16, Access::kRW, 500, 2500, 1500, MILABOT_BUS_TEXT("HOLD_ANGLE_US"), MILABOT_BUS_TEXT("us")},
-  {0x20, RegType::kU16, Access::kRW, 500, 2500, 2000, MILABOT_BUS_TEXT("ENDPOINT_OPEN_US"), MILABOT_BUS_TEXT("us")},
-  {0x22, RegType::kU16, Access::kRW, 500, 2500, 1000, MILABOT_BUS_TEXT("ENDPOINT_CLOSED_US"), MILABOT_BUS_TEXT("us")},
-  {0x24, RegType::kU16, Access::kRW, 0, 4095, 3000, MILABOT_BUS_TEXT("POT_OPEN"), MILABOT_BUS_TEXT("ADC counts")},
-  {0x26, RegType::kU16, Access::kRW, 0, 4095, 1000, MILABOT_BUS_TEXT("POT_CLOSED"), MILABOT_BUS_TEXT("ADC counts")},
-  {0x28, RegType::kU16, Access::kRW, 1, 1000, 40, MILABOT_BUS_TEXT("POT_TOLERANCE"), MILABOT_BUS_TEXT("ADC counts")},
-  {0x2A, RegType::kU16, Access::kRW, 0, 60000, 1000, MILABOT_BUS_TEXT("SLEW_US_PER_S"), MILABOT_BUS_TEXT("us/s, 0 = no limit")},
-  {0x2C, RegType::kU16, Access::kRW, 50, 10000, 1500, MILABOT_BUS_TEXT("JAM_TIMEOUT_MS"), MILABOT_BUS_TEXT("ms")},
-  {0x2E, RegType::kU16, Access::kW,  0x5AFE, 0x5AFE, 0, MILABOT_BUS_TEXT("CALIBRATION_SAVE"), MILABOT_BUS_TEXT("magic 0x5AFE")},
+  MILABOT_BUS_REG(0x14, kU8,  kR,  0, 0, 0, "STATE", "enum GripperState"),
+  MILABOT_BUS_REG(0x15, kU16, kR,  0, 0, 0, "POSITION", "ADC counts"),
+  MILABOT_BUS_REG(0x17, kI16, kR,  0, 0, 0, "POSITION_PERMILLE", "0 closed..1000 open"),
+  MILABOT_BUS_REG(0x19, kU16, kR,  0, 0, 0, "SERVO_US", "us"),
+  MILABOT_BUS_REG(0x1B, kU8,  kRW, 1, 3, 0, "COMMAND", "enum GripperCommand"),
+  MILABOT_BUS_REG(0x1C, kU16, kW,  0, 65535, 0, "UNLOCK", "magic 0xA55A"),
+  MILABOT_BUS_REG(0x1E, kU16, kRW, 500, 2500, 1500, "HOLD_ANGLE_US", "us"),
+  MILABOT_BUS_REG(0x20, kU16, kRW, 500, 2500, 2000, "ENDPOINT_OPEN_US", "us"),
+  MILABOT_BUS_REG(0x22, kU16, kRW, 500, 2500, 1000, "ENDPOINT_CLOSED_US", "us"),
+  MILABOT_BUS_REG(0x24, kU16, kRW, 0, 4095, 3000, "POT_OPEN", "ADC counts"),
+  MILABOT_BUS_REG(0x26, kU16, kRW, 0, 4095, 1000, "POT_CLOSED", "ADC counts"),
+  MILABOT_BUS_REG(0x28, kU16, kRW, 1, 1000, 40, "POT_TOLERANCE", "ADC counts"),
+  MILABOT_BUS_REG(0x2A, kU16, kRW, 0, 60000, 1000, "SLEW_US_PER_S", "us/s, 0 = no limit"),
+  MILABOT_BUS_REG(0x2C, kU16, kRW, 50, 10000, 1500, "JAM_TIMEOUT_MS", "ms"),
+  MILABOT_BUS_REG(0x2E, kU16, kW,  0x5AFE, 0x5AFE, 0, "CALIBRATION_SAVE", "magic 0x5AFE"),
 };
 // clang-format on
 
@@ -325,8 +330,20 @@ constexpr uint8_t kCommonRegisterBytes = 0x14;
 constexpr uint8_t kJointRegisterBytes = 0x50;
 constexpr uint8_t kGripperRegisterBytes = 0x30;
 
-// The table of a kind (joint or gripper; common for kUnknown), with its length.
-const RegisterInfo* registers_for_kind(ModuleKind kind, size_t* count);
+// The table of a kind (joint or gripper; common for kUnknown), with its length. Inline so that a
+// module that never calls it does not carry the other kinds' tables.
+inline const RegisterInfo* registers_for_kind(ModuleKind kind, size_t* count) {
+  if (kind == ModuleKind::kJoint) {
+    *count = table_size(kJointRegisters);
+    return kJointRegisters;
+  }
+  if (kind == ModuleKind::kFoot || kind == ModuleKind::kCarrier) {
+    *count = table_size(kGripperRegisters);
+    return kGripperRegisters;
+  }
+  *count = table_size(kCommonRegisters);
+  return kCommonRegisters;
+}
 
 // The foot unlock rule, shared by the gripper core's write hook and the tests: a FOOT refuses
 // (REJECTED) a write that sets COMMAND to OPEN or HOLD_ANGLE unless the same write sets UNLOCK to

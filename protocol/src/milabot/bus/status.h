@@ -6,6 +6,8 @@
 
 #include <stdint.h>
 
+#include "milabot/bus/config.h"
+
 namespace milabot {
 namespace bus {
 
@@ -34,8 +36,10 @@ constexpr uint8_t kLastWireStatus = 10;  // highest status code a response may c
 
 inline bool is_wire_status(uint8_t code) { return code <= kLastWireStatus; }
 
+#if MILABOT_BUS_NAMES
 // Short upper-case name ("OK", "BAD_CRC", ...) for logs; "?" for an unknown code.
 const char* status_name(Status status);
+#endif
 
 }  // namespace bus
 }  // namespace milabot
