@@ -103,8 +103,8 @@ def candidates(
                 srt = np.sort(win, axis=1)
                 distinct = ((srt[:, 1:] != srt[:, :-1]) & (srt[:, 1:] >= 0)).sum(axis=1) + (srt[:, 0] >= 0)
             supported = n_sup > 0
-            if ez == 2:
-                keep = supported  # a two-layer block never hangs in the air
+            if ez == 2 and cover_all:
+                keep = supported  # hierarchical: a two-layer block never hangs (base plates do)
                 ii, jj, n_sup, distinct, supported = (
                     ii[keep],
                     jj[keep],
