@@ -43,19 +43,21 @@ class Target:
     ram_budget: int     # bytes
     with_nanopb: bool = False
     extra_c_flags: list[str] = field(default_factory=list)
+    # protocol/src/milabot/<dir> folders this core never links (serial: the master's USB framing)
+    skip_protocol: tuple[str, ...] = ()
 
 
 TARGETS = [
     Target("joint_module", "joint_module", "Cortex-M4F (SAMD51J19, 512 KB / 192 KB)",
            "arm-none-eabi-g++", "arm-none-eabi-size", "arm-none-eabi-nm",
            ["-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16", "-std=gnu++17"],
-           flash_budget=96 * 1024, ram_budget=24 * 1024),
+           flash_budget=96 * 1024, ram_budget=24 * 1024, skip_protocol=("serial",)),
     # avr-gcc 5.4 from Debian knows no ATtiny1624; avrxmega3 is its core family. The core must
     # stay within C++14 and the C headers of avr-libc (no C++ standard library on AVR).
     Target("gripper", "gripper", "AVRxt (ATtiny1624, 16 KB / 2 KB)",
            "avr-g++", "avr-size", "avr-nm",
            ["-mmcu=avrxmega3", "-std=gnu++14", "-DF_CPU=20000000UL"],
-           flash_budget=8 * 1024, ram_budget=512),
+           flash_budget=8 * 1024, ram_budget=512, skip_protocol=("serial",)),
     Target("master_wifi", "master_wifi", "RV32IMC (ESP32-C3, 4 MB / 400 KB)",
            "riscv64-unknown-elf-g++", "riscv64-unknown-elf-size", "riscv64-unknown-elf-nm",
            ["-march=rv32imc", "-mabi=ilp32", "-std=gnu++17", "--specs=picolibc.specs"],
@@ -75,7 +77,8 @@ class Result:
 
 def core_sources(target: Target) -> list[Path]:
     core = sorted((ROOT / "firmware" / target.module / "core").glob("*.cpp"))
-    protocol = sorted((ROOT / "protocol" / "src").rglob("*.cpp"))
+    protocol = sorted(p for p in (ROOT / "protocol" / "src").rglob("*.cpp")
+                      if p.parent.name not in target.skip_protocol)
     return core + protocol
 
 
