@@ -1,0 +1,70 @@
+"""A box of unit voxels covered by blocks, for `milabot plan --box AxBxC` and the tests.
+
+Layers are two voxels high and alternate their 4x2x2 orientation (rotation 0, then 1), so
+every block bridges a seam of the layer below (the staggering rule); edges that a 4x2x2 cannot
+fill take 2x3x2, 2x2x2, then single-layer blocks and units. A 4x4x4 box is four 4x2x2 blocks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import MilabotError
+from ..structure import BLOCK_TYPES, Block, Structure, VoxelGrid
+
+_TALL = ("4x2x2", "2x3x2", "2x2x2")
+_FLAT = ("2x4", "2x3", "2x2", "1x1")
+
+
+def parse_box(text: str) -> tuple[int, int, int]:
+    parts = text.lower().split("x")
+    try:
+        dims = tuple(int(p) for p in parts)
+    except ValueError:
+        dims = ()
+    if len(dims) != 3 or min(dims) <= 0:
+        raise MilabotError(f"--box {text!r} is not three positive sizes like 4x4x4")
+    return dims  # type: ignore[return-value]
+
+
+def box_structure(nx: int, ny: int, nz: int) -> Structure:
+    filled = np.ones((nx, ny, nz), dtype=bool)
+    taken = np.zeros_like(filled)
+    owner = np.full(filled.shape, -1, dtype=np.int64)
+    blocks: list[Block] = []
+    k = 0
+    layer = 0
+    while k < nz:
+        tall = k + 2 <= nz
+        names = _TALL + _FLAT if tall else _FLAT
+        pref = layer % 2
+        for j in range(ny):
+            for i in range(nx):
+                if taken[i, j, k]:
+                    continue
+                for name in names:
+                    t = BLOCK_TYPES[name]
+                    done = False
+                    for rot in (pref, 1 - pref):
+                        ex, ey = (t.size_x, t.size_y) if rot == 0 else (t.size_y, t.size_x)
+                        ez = t.layers
+                        if i + ex > nx or j + ey > ny or k + ez > nz:
+                            continue
+                        if taken[i : i + ex, j : j + ey, k : k + ez].any():
+                            continue
+                        bid = len(blocks) + 1
+                        taken[i : i + ex, j : j + ey, k : k + ez] = True
+                        owner[i : i + ex, j : j + ey, k : k + ez] = bid
+                        below = set()
+                        if k > 0:
+                            below = {int(v) for v in np.unique(owner[i : i + ex, j : j + ey, k - 1]) if v > 0}
+                        blocks.append(Block(bid, name, (i, j, k), rot % 2, rests_on=sorted(below)))
+                        done = True
+                        break
+                    if done:
+                        break
+        k += 2 if tall else 1
+        layer += 1
+    if not taken.all():
+        raise MilabotError("box blocking left cells uncovered")  # cannot happen: 1x1 fills all
+    return Structure(VoxelGrid(filled), blocks, source=f"box {nx}x{ny}x{nz}", pattern="hierarchical")

@@ -1,0 +1,575 @@
+"""Several robots in one timeline: trips in time order, reservations, syncs, stairs on demand.
+
+The scheduler always plans the next trip of the robot that is free earliest and whose next
+blocks are ready (their supports are already scheduled), so planning times never go back and
+every dependency points to the past. A trip is planned in space with A* on the world as it is
+(every scheduled block is already an obstacle; feet may stand on it), then placed in time:
+
+- reservations: each step of a trip reserves the columns its body covers over the step's time
+  interval (and the levels it spans); a block reserves its cells from its placement on. A trip
+  that would overlap another robot's body, stand on a block before it is placed, or drop a
+  block where another robot is, is delayed (the robot waits at its feed) until it does not;
+- syncs: each such cross-robot constraint (and every support on another robot's block) becomes
+  a WaitSync token in both programs unless an earlier token already orders the two robots: the
+  waiting robot's token is at the start of the trip, the other's at its first step boundary at
+  or after the awaited time, where it never waits. Tokens are ordered by time in every program,
+  so the waits cannot form a cycle (deadlock-free);
+- robots never park on the structure between trips: each trip ends back at the robot's home
+  pose beside its feed (a single robot may stay where its last trip ends).
+
+When a placement or the way home cannot be found, the robot's stair is raised one step (blocks
+it then places itself) and the trip is tried again; when the stair cannot help, the block is
+reported infeasible with the reason, and so is everything resting on it.
+"""
+
+from __future__ import annotations
+
+import math
+from bisect import bisect_left
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..structure import ROLE_STAIR, Block
+from .astar import FOOT_A, Move, MoveSet, search
+from .carrying import deps, next_trip
+from .poses import Pose, Vec, World, body_cells
+from .robot_model import RobotModel
+from .sequence import Analysis
+from .stairs import Stair
+from .timing import pick_cost_s
+
+INF = math.inf
+
+
+@dataclass
+class Action:
+    kind: str  # release grip move pick place stomp wait home
+    t0: float
+    t1: float
+    pose: Pose  # after the action
+    foot: int = 0  # FOOT_A / FOOT_B (0 / 1)
+    move: str = ""
+    target: Vec | None = None
+    carrier: int = 0
+    block: int = 0
+    token: int = 0
+    parties: int = 2
+    stable: bool = False  # both feet gripped before this action (a sync point)
+
+
+@dataclass
+class RobotRun:
+    id: str
+    index: int
+    feed: Vec  # world feed cell (x, y, 0)
+    home: Pose
+    stair: Stair | None
+    queue: list[int]
+    pose: Pose = None  # type: ignore[assignment]
+    t: float = 0.0
+    timeline: list[Action] = field(default_factory=list)
+    trips: int = 0
+    placed: int = 0
+    stair_placed: int = 0
+
+    def __post_init__(self):
+        self.pose = self.home
+
+
+@dataclass
+class TripFailure:
+    block: int
+    reason: str
+    bound_hit: bool = False
+
+
+class Scheduler:
+    def __init__(self, world: World, model: RobotModel, analysis: Analysis, carry: int, next_block_id: int):
+        self.world = world
+        self.model = model
+        self.a = analysis
+        self.carry = carry
+        self.moves = MoveSet(world)
+        self.robots: list[RobotRun] = []
+        self.place_end: dict[int, float] = {}
+        self.placed_by: dict[int, int] = {}
+        self.cell_block = np.full(world.shape, -1, dtype=np.int64)
+        self.infeasible: dict[int, str] = {}
+        self.expanded = 0
+        self.bound_hit = ""
+        self.next_block_id = next_block_id
+        self.stair_blocks: list[Block] = []
+        self.next_token = 1
+        # reservations: column (x, y) -> list of (t0, t1, z0, z1, robot)
+        self.columns: dict[tuple[int, int], list[tuple[float, float, int, int, int]]] = {}
+        self.last_sync: dict[tuple[int, int], float] = {}  # (waiter, other) -> other's time
+        self.home_cols: list[set[tuple[int, int]]] = []
+        self.events = 0
+
+    # --- setup -----------------------------------------------------------------------------
+    def add_robot(self, run: RobotRun) -> None:
+        run.index = len(self.robots)
+        self.robots.append(run)
+        cols = {(c[0], c[1]) for c in body_cells(run.home[0], run.home[1], self.model.foot_clearance)}
+        self.home_cols.append(cols)
+
+    # --- helpers ---------------------------------------------------------------------------
+    def scheduled(self, bid: int) -> bool:
+        return bid in self.place_end
+
+    def _blocked_for(self, r: int):
+        others = set()
+        for i, cols in enumerate(self.home_cols):
+            if i != r:
+                others |= cols
+        if not others:
+            return None
+
+        def blocked(p: Pose) -> bool:
+            for f in p:
+                for c in ((f[0] - 1, f[1] - 1), (f[0], f[1] - 1), (f[0] - 1, f[1]), (f[0], f[1])):
+                    if c in others:
+                        return True
+            return False
+
+        return blocked
+
+    def _goal_for_block(self, bid: int):
+        """is_goal for placing `bid`: foot B anchored within reach of its top, no foot or body in it."""
+        b = self.a.blocks[bid]
+        cells = self.a.cells[bid]
+        cellset = {tuple(int(v) for v in c) for c in cells}
+        ex, ey, ez = b.extent
+        cx, cy = b.origin[0] + ex / 2.0, b.origin[1] + ey / 2.0
+        top = b.origin[2] + ez
+        m = self.model
+        clr = m.foot_clearance
+        cache: dict[Vec, bool] = {}
+
+        def b_ok(v: Vec) -> bool:
+            got = cache.get(v)
+            if got is None:
+                got = m.in_reach(cx - v[0], cy - v[1], top - v[2]) and not any(
+                    c in cellset for c in body_cells(v, v, clr)
+                )
+                cache[v] = got
+            return got
+
+        def is_goal(p: Pose) -> bool:
+            if not b_ok(p[1]):
+                return False
+            return not any(c in cellset for c in body_cells(p[0], p[1], clr))
+
+        radius = m.reach_max * 1.5
+        return is_goal, (cx, cy, float(top)), radius
+
+    def _search(self, r: RobotRun, start: Pose, is_goal, target, radius):
+        res = search(self.moves, start, is_goal, target, radius, blocked=self._blocked_for(r.index))
+        self.expanded += res.expanded
+        return res
+
+    # --- one trip --------------------------------------------------------------------------
+    def plan_trip(self, r: RobotRun, blocks: list[int], go_home: bool):
+        """Actions (times from 0) for one trip, or a TripFailure; the world is left with the trip's
+        blocks in place on success and untouched on failure."""
+        m = self.model
+        acts: list[Action] = []
+        t = 0.0
+        pose = r.pose
+        placed: list[int] = []
+
+        def add(kind, dur, new_pose, stable=False, **kw):
+            nonlocal t, pose
+            acts.append(Action(kind, t, t + dur, new_pose, stable=stable, **kw))
+            t += dur
+            pose = new_pose
+
+        def walk(path: list[tuple[Move, Pose]]):
+            for mv, nxt in path:
+                add("release", m.duration_s("release"), pose, stable=True, foot=mv.swing)
+                key = {
+                    "MOVE_TURN_LEFT": "turn",
+                    "MOVE_TURN_RIGHT": "turn",
+                }.get(mv.kind, mv.kind.removeprefix("MOVE_").lower())
+                add("move", m.duration_s(key), nxt, foot=mv.swing, move=mv.kind, target=mv.target)
+                add("grip", m.duration_s("grip"), nxt, foot=mv.swing)
+
+        def fail(bid: int, reason: str, bound: bool = False):
+            for p in placed:
+                self.world.remove(self.a.cells[p])
+            return TripFailure(bid, reason, bound)
+
+        # pick every block at the feed (leg A swings to the feed, foot B holds)
+        add("release", m.duration_s("release"), pose, stable=True, foot=FOOT_A)
+        for k, bid in enumerate(blocks, start=1):
+            add("pick", m.duration_s("pick"), pose, carrier=k, block=bid)
+        add("grip", m.duration_s("grip"), pose, foot=FOOT_A)
+        for k, bid in enumerate(blocks, start=1):
+            is_goal, target, radius = self._goal_for_block(bid)
+            res = self._search(r, pose, is_goal, target, radius)
+            if res.path is None:
+                why = "no stance within reach of it" if not res.bound_hit else "search bound hit"
+                return fail(bid, f"unreachable: {why} ({res.expanded} states expanded)", res.bound_hit)
+            walk(res.path)
+            add("release", m.duration_s("release"), pose, stable=True, foot=FOOT_A)
+            add("place", m.duration_s("place"), pose, carrier=k, block=bid)
+            add("stomp", m.duration_s("stomp"), pose, foot=FOOT_A)
+            add("grip", m.duration_s("grip"), pose, foot=FOOT_A)
+            self.world.solidify(self.a.cells[bid])
+            placed.append(bid)
+        if go_home and pose != r.home:
+            home = r.home
+
+            def at_home(p: Pose) -> bool:
+                return p == home
+
+            res = self._search(r, pose, at_home, tuple(float(v) for v in home[1]), 0.0)
+            if res.path is None:
+                why = "search bound hit" if res.bound_hit else "no way back down"
+                return fail(
+                    blocks[-1], f"robot cannot return to its feed after placing it: {why}", res.bound_hit
+                )
+            walk(res.path)
+        return acts
+
+    # --- time placement --------------------------------------------------------------------
+    def _intervals(self, acts: list[Action], start_pose: Pose, shift: float):
+        """(t0, t1, {column: (z0, z1)}) per action, merged over runs of one pose."""
+        clr = self.model.foot_clearance
+        out = []
+        prev = start_pose
+        for act in acts:
+            cols: dict[tuple[int, int], list[int]] = {}
+            poses = (prev, act.pose) if act.kind == "move" else (act.pose,)
+            for p in poses:
+                for c in body_cells(p[0], p[1], clr):
+                    key = (c[0], c[1])
+                    got = cols.get(key)
+                    if got is None:
+                        cols[key] = [c[2], c[2]]
+                    else:
+                        got[0] = min(got[0], c[2])
+                        got[1] = max(got[1], c[2])
+            if out and act.kind != "move" and out[-1][3] == act.pose and out[-1][4] != "move":
+                last = out[-1]
+                out[-1] = (last[0], act.t1 + shift, last[2], act.pose, act.kind, last[5])
+            else:
+                out.append((act.t0 + shift, act.t1 + shift, cols, act.pose, act.kind, poses))
+            prev = act.pose
+        return out
+
+    def _conflicts(self, r: RobotRun, acts: list[Action], shift: float):
+        """Cross-robot constraints the trip breaks at this shift: list of (needed shift, robot, its time)."""
+        found = []
+        base = r.t + shift
+        ivs = self._intervals(acts, r.pose, base)
+        for t0, t1, cols, _pose, _kind, poses in ivs:
+            for col, (z0, z1) in cols.items():
+                for o0, o1, oz0, oz1, orob in self.columns.get(col, ()):
+                    if orob == r.index or o1 <= t0 or o0 >= t1 or oz1 < z0 or oz0 > z1:
+                        continue
+                    found.append((shift + (o1 - t0) + 1e-6, orob, o1))
+            # feet standing on blocks must stand on blocks already placed
+            for p in poses:
+                for f in p:
+                    if f[2] == 0:
+                        continue
+                    for c in ((f[0] - 1, f[1] - 1), (f[0], f[1] - 1), (f[0] - 1, f[1]), (f[0], f[1])):
+                        bid = int(self.cell_block[c[0], c[1], f[2] - 1])
+                        if bid < 0:
+                            continue
+                        te = self.place_end.get(bid)
+                        if te is not None and te > t0 and self.placed_by.get(bid) != r.index:
+                            found.append((shift + (te - t0) + 1e-6, self.placed_by[bid], te))
+        # blocks this trip drops: supports in before, no other robot in their cells afterwards
+        for act in acts:
+            if act.kind != "place":
+                continue
+            tp = act.t0 + base
+            for d in deps(self.a, act.block):
+                te = self.place_end.get(d)
+                if te is not None and te > tp:
+                    found.append((shift + (te - tp) + 1e-6, self.placed_by[d], te))
+            for c in self.a.cells[act.block]:
+                for _o0, o1, oz0, oz1, orob in self.columns.get((int(c[0]), int(c[1])), ()):
+                    if orob != r.index and o1 > tp and oz0 <= c[2] <= oz1:
+                        if o1 == INF:
+                            return None  # a robot parked there for good: delay cannot help
+                        found.append((shift + (o1 - tp) + 1e-6, orob, o1))
+        return found
+
+    def _boundary(self, other: RobotRun, tau: float) -> int | None:
+        """Index in other's timeline of its first stable step boundary at or after tau."""
+        starts = [a.t0 for a in other.timeline]
+        i = bisect_left(starts, tau)
+        while i < len(other.timeline):
+            if other.timeline[i].stable:
+                return i
+            i += 1
+        return None
+
+    def place_in_time(
+        self, r: RobotRun, acts: list[Action], shift: float = 0.0, need: dict[int, float] | None = None
+    ) -> tuple[float, list[tuple[int, float]]] | None:
+        """Least shift >= `shift` (a wait before the trip) without conflicts, and the robots the
+        trip must sync with: [(robot, its awaited time)]. `need` collects the constraints."""
+        need = {} if need is None else need
+        for d_blocks in (a.block for a in acts if a.kind == "place"):
+            for d in deps(self.a, d_blocks):
+                o = self.placed_by.get(d)
+                if o is not None and o != r.index:
+                    need[o] = max(need.get(o, 0.0), self.place_end[d])
+        for _ in range(400):
+            found = self._conflicts(r, acts, shift)
+            if found is None:
+                return None
+            found = [f for f in found if f[1] != r.index]
+            for _s, o, tau in found:
+                need[o] = max(need.get(o, 0.0), tau)
+            if not found:
+                break
+            shift = max(s for s, _, _ in found)
+        else:
+            return None
+        syncs = []
+        for o, tau in sorted(need.items()):
+            if self.last_sync.get((r.index, o), -1.0) >= tau:
+                continue  # an earlier token already orders us after that time
+            syncs.append((o, tau))
+        return shift, syncs
+
+    # --- commit ----------------------------------------------------------------------------
+    def commit(self, r: RobotRun, acts: list[Action], shift: float, syncs: list[tuple[int, float]]):
+        start = r.t + shift
+        # rendezvous: each token is at our trip start; the other robot's at its first stable
+        # boundary at or after max(awaited time, our arrival), so it never waits for us
+        wait_until = start
+        tokens = []
+        for o, tau in syncs:
+            other = self.robots[o]
+            when = max(tau, r.t)
+            i = self._boundary(other, when)
+            token = self.next_token
+            self.next_token += 1
+            if i is None:  # the other robot's timeline ends earlier: it waits at its end for us
+                t_o = max(other.t, r.t)
+                other.timeline.append(Action("wait", t_o, t_o, other.pose, token=token, stable=True))
+                other.t = t_o
+                wait_until = max(wait_until, t_o)
+                self.last_sync[(r.index, o)] = t_o
+            else:
+                t_o = other.timeline[i].t0
+                other.timeline.insert(
+                    i,
+                    Action(
+                        "wait",
+                        t_o,
+                        t_o,
+                        other.timeline[i - 1].pose if i else other.home,
+                        token=token,
+                        stable=True,
+                    ),
+                )
+                wait_until = max(wait_until, t_o)
+                self.last_sync[(r.index, o)] = t_o
+            self.last_sync[(o, r.index)] = max(self.last_sync.get((o, r.index), -1.0), r.t)
+            tokens.append(token)
+        if wait_until > start:
+            # the rendezvous is later than the shift: re-check is done by the caller loop
+            shift = wait_until - r.t
+        for token in tokens:
+            r.timeline.append(Action("wait", r.t, r.t, r.pose, token=token, stable=True))
+        base = r.t + shift
+        ivs = self._intervals(acts, r.pose, base) if len(self.robots) > 1 else []
+        for act in acts:
+            act.t0 += base
+            act.t1 += base
+            r.timeline.append(act)
+            if act.kind == "place":
+                self.place_end[act.block] = act.t1
+                self.placed_by[act.block] = r.index
+                c = self.a.cells[act.block]
+                self.cell_block[c[:, 0], c[:, 1], c[:, 2]] = act.block
+                if self.a.blocks[act.block].role == ROLE_STAIR:
+                    r.stair_placed += 1
+                else:
+                    r.placed += 1
+        if len(self.robots) > 1:
+            for t0, t1, cols, _p, _k, _ps in ivs:
+                for col, (z0, z1) in cols.items():
+                    self.columns.setdefault(col, []).append((t0, t1, z0, z1, r.index))
+            # waiting at home before the trip (between trips) also occupies the home columns
+            for col in self.home_cols[r.index]:
+                self.columns.setdefault(col, []).append(
+                    (r.t, base, 0, self.model.foot_clearance - 1, r.index)
+                )
+        if acts:
+            r.t = acts[-1].t1
+            r.pose = acts[-1].pose
+        r.trips += 1
+
+    def prune(self) -> None:
+        """Drop reservations that end before every robot's clock (they can never conflict)."""
+        tmin = min(r.t for r in self.robots)
+        for col in list(self.columns):
+            kept = [iv for iv in self.columns[col] if iv[1] > tmin]
+            if kept:
+                self.columns[col] = kept
+            else:
+                del self.columns[col]
+
+    # --- stairs and failures ----------------------------------------------------------------
+    def add_stair_blocks(self, r: RobotRun) -> list[int]:
+        st = r.stair
+        new = st.raise_blocks(self.next_block_id)
+        self.next_block_id += len(new)
+        ids = []
+        for b in new:
+            self.a.blocks[b.id] = b
+            c = b.cells()
+            self.a.cells[b.id] = c
+            below = set()
+            if b.origin[2] > 0:
+                below = {
+                    int(v) for v in self.cell_block_or_planned(c[c[:, 2] == b.origin[2]], b.origin[2] - 1)
+                }
+            b.rests_on = sorted(below)
+            self.a.rests_on[b.id] = below
+            self.a.lateral[b.id] = set()
+            self.a.depth[b.id] = 0
+            st.blocks.append(b.id)
+            self.stair_blocks.append(b)
+            ids.append(b.id)
+        return ids
+
+    def cell_block_or_planned(self, bottom: np.ndarray, z: int) -> set[int]:
+        out = set()
+        for c in bottom:
+            for bid in self._stair_owner(int(c[0]), int(c[1]), z):
+                out.add(bid)
+        return out
+
+    def _stair_owner(self, x: int, y: int, z: int):
+        for b in self.stair_blocks:
+            o = b.origin
+            ex, ey, ez = b.extent
+            if o[0] <= x < o[0] + ex and o[1] <= y < o[1] + ey and o[2] <= z < o[2] + ez:
+                yield b.id
+
+    def mark_infeasible(self, bid: int, reason: str) -> None:
+        self.infeasible[bid] = reason
+        changed = True
+        while changed:
+            changed = False
+            for r in self.robots:
+                keep = []
+                for q in r.queue:
+                    if q == bid:
+                        continue
+                    bad = [d for d in deps(self.a, q) if d in self.infeasible]
+                    if bad and q not in self.infeasible:
+                        self.infeasible[q] = f"rests on block {bad[0]}, which cannot be built"
+                        changed = True
+                        continue
+                    if q in self.infeasible:
+                        continue
+                    keep.append(q)
+                r.queue = keep
+
+    # --- the loop --------------------------------------------------------------------------
+    def run(self, needed_top) -> None:
+        """needed_top(robot, trip blocks, last_trip) -> stair top the trip needs."""
+        single = len(self.robots) == 1
+        raises: dict[int, int] = {}
+        while True:
+            waiting = [r for r in self.robots if r.queue]
+            if not waiting:
+                break
+            waiting.sort(key=lambda r: (r.t, r.index))
+            chosen = None
+            for r in waiting:
+                trip, why = next_trip(r.queue, self.carry, self.a, self.scheduled)
+                if why:
+                    self.mark_infeasible(r.queue[0], why)
+                    chosen = "retry"
+                    break
+                if trip:
+                    chosen = (r, trip)
+                    break
+            if chosen == "retry":
+                continue
+            if chosen is None:
+                for r in waiting:
+                    for q in list(r.queue):
+                        if q not in self.infeasible:
+                            self.infeasible[q] = "waits for blocks that are never placed"
+                    r.queue = []
+                break
+            r, trip = chosen
+            last = len(r.queue) == len(trip)
+            go_home = not (single and last)
+            st = r.stair
+            is_stair = all(self.a.blocks[b].role == ROLE_STAIR for b in trip)
+            if st is not None and not is_stair:
+                want = needed_top(r, trip, not go_home)
+                if st.top < min(want, st.max_top):
+                    r.queue[:0] = self.add_stair_blocks(r)
+                    continue
+            acts = self.plan_trip(r, trip, go_home)
+            if isinstance(acts, TripFailure):
+                if acts.bound_hit and not self.bound_hit:
+                    self.bound_hit = f"A* state bound hit for robot {r.id} at block {acts.block}"
+                n = raises.get(acts.block, 0)
+                if st is not None and not is_stair and st.top + 2 <= st.max_top and n < 2:
+                    raises[acts.block] = n + 1
+                    r.queue[:0] = self.add_stair_blocks(r)
+                    continue
+                self.mark_infeasible(acts.block, acts.reason)
+                continue
+            placed = self._time_and_commit(r, acts)
+            if not placed:
+                for b in trip:
+                    self.world.remove(self.a.cells[b])
+                self.mark_infeasible(trip[0], "collides with another robot that stays in the way")
+                continue
+            r.queue = r.queue[len(trip) :]
+            self.events += 1
+            if self.events % 64 == 0 and len(self.robots) > 1:
+                self.prune()
+        for r in self.robots:
+            r.timeline.append(Action("home", r.t, r.t + self.model.duration_s("home"), r.pose, stable=True))
+            r.t += self.model.duration_s("home")
+
+    def _time_and_commit(self, r: RobotRun, acts: list[Action]) -> bool:
+        if len(self.robots) == 1:
+            self.commit(r, acts, 0.0, [])
+            return True
+        shift = 0.0
+        need: dict[int, float] = {}
+        for _ in range(100):
+            got = self.place_in_time(r, acts, shift, need)
+            if got is None:
+                return False
+            shift, syncs = got
+            t_rv = self._rendezvous(r, syncs)
+            if t_rv <= r.t + shift + 1e-9:
+                break
+            shift = t_rv - r.t
+        else:
+            return False
+        self.commit(r, acts, shift, syncs)
+        return True
+
+    def _rendezvous(self, r: RobotRun, syncs: list[tuple[int, float]]) -> float:
+        """Latest time the other parties of `syncs` reach their tokens."""
+        out = r.t
+        for o, tau in syncs:
+            other = self.robots[o]
+            i = self._boundary(other, max(tau, r.t))
+            out = max(out, max(other.t, r.t) if i is None else other.timeline[i].t0)
+        return out
+
+
+def pick_time(model: RobotModel, n: int) -> float:
+    return pick_cost_s(model, n)

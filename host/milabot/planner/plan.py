@@ -1,0 +1,293 @@
+"""The whole chain: structure -> feeds, partition, sequence, stairs, paths, schedule -> Plan.
+
+`make_plan(structure, robots, carry, ...)` returns a PlanResult with the `milabot.v1.Plan`
+message (docs/plan.md) and the metrics `milabot plan --json` prints. The plan's structure is
+the input re-expressed in the world grid (the structure grid padded on every side to hold
+feeds, stairs and robots; `grid.origin_mm` moves accordingly) plus the stair blocks.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import MilabotError
+from ..proto import plan_pb2
+from ..structure import ROLE_STAIR, ROLE_STRUCTURE, Block, Structure, VoxelGrid
+from . import feeds as feedmod
+from .multi import RobotRun, Scheduler
+from .poses import World, body_cells
+from .programs import build_program, start_pose
+from .robot_model import RobotModel, load_robot_model
+from .sequence import analyse, order
+from .stairs import Stair
+from .timing import throughput_mm3_per_min
+
+MAX_WORLD_CELLS = 60_000_000  # ~0.5 GB of planner arrays; larger structures are refused
+REPO = Path(__file__).resolve().parents[3]
+
+
+@dataclass
+class PlanResult:
+    plan: object
+    metrics: dict
+    infeasible: list[dict] = field(default_factory=list)
+
+
+def _home_pose(world: World, model: RobotModel, feed: tuple[int, int], avoid: set[tuple[int, int]], toward):
+    """A floor stance beside `feed` with foot B within pick reach and foot A pointing away."""
+    fx, fy = feed
+    cands = []
+    for x in range(fx - 4, fx + 6):
+        for y in range(fy - 4, fy + 6):
+            v = (x, y, 0)
+            if not model.in_reach(fx + 0.5 - x, fy + 0.5 - y, 2.0) or not world.can_stand(v):
+                continue
+            for dx, dy in ((1, 0), (0, 1), (-1, 0), (0, -1)):
+                for d in model.spacings(0):
+                    a = (x + dx * d, y + dy * d, 0)
+                    if not world.valid_stance(a, v):
+                        continue
+                    cols = {(c[0], c[1]) for c in body_cells(a, v, model.foot_clearance)}
+                    if cols & avoid:
+                        continue
+                    dist_b = abs(x - fx - 0.5) + abs(y - fy - 0.5)
+                    cands.append((dist_b, d, -toward(a), (a, v)))
+    if not cands:
+        raise MilabotError(f"no room for a robot to stand beside the feed at {list(feed)}")
+    cands.sort()
+    return cands[0][3]
+
+
+def make_plan(
+    structure: Structure,
+    robots: int = 1,
+    carry: int = 2,
+    feeds: list[feedmod.Feed] | None = None,
+    share_stairs: bool = False,
+    shared_feed: bool = False,
+    model: RobotModel | None = None,
+) -> PlanResult:
+    t_start = time.perf_counter()
+    model = model or load_robot_model()
+    if robots < 1:
+        raise MilabotError(f"--robots {robots}: at least one robot is needed")
+    if not 1 <= carry <= model.carriers:
+        raise MilabotError(f"--carry {carry}: the robot has carriers for 1 to {model.carriers} blocks")
+    if not any(b.role == ROLE_STRUCTURE for b in structure.blocks):
+        raise MilabotError("the structure has no blocks to build (block it first: milabot voxelize)")
+    nx, ny, nz = structure.grid.shape
+    footprint = structure.grid.filled.any(axis=2)
+    for b in structure.blocks:
+        ex, ey, _ = b.extent
+        footprint[max(b.origin[0], 0) : b.origin[0] + ex, max(b.origin[1], 0) : b.origin[1] + ey] = True
+
+    # feeds
+    if feeds is None:
+        feeds = feedmod.default_feeds(1 if shared_feed else robots, nx, ny)
+    if not shared_feed and len(feeds) < robots:
+        raise MilabotError(
+            f"{robots} robots but only {len(feeds)} feeds: each robot needs its own feed "
+            "(give more with --feeds, or use --shared-feed)"
+        )
+    feeds = feeds[: robots if not shared_feed else len(feeds)]
+    feedmod.check_feeds(feeds, footprint)
+
+    # the world: the structure grid padded for stairs, feeds and robots
+    max_top = int(2 * math.ceil(nz / 2))
+    stair_len = max_top
+    far = max([0] + [max(-f.cell[0], -f.cell[1], f.cell[0] - nx + 1, f.cell[1] - ny + 1) for f in feeds])
+    margin = max(stair_len + 8, far + 8)
+    shape = (nx + 2 * margin, ny + 2 * margin, nz)
+    if shape[0] * shape[1] * (shape[2] + 4) > MAX_WORLD_CELLS:
+        raise MilabotError(
+            f"structure {nx}x{ny}x{nz} needs a {shape[0]}x{shape[1]}x{shape[2]} planning world, more than "
+            f"this planner holds in memory ({MAX_WORLD_CELLS} cells)"
+        )
+    off = np.array([margin, margin, 0])
+    world = World(shape, model)
+    filled = np.zeros(shape, dtype=bool)
+    filled[margin : margin + nx, margin : margin + ny, :] = structure.grid.filled
+    wblocks = [
+        Block(
+            b.id,
+            b.type,
+            tuple(int(v) for v in np.asarray(b.origin) + off),
+            b.rotation,
+            b.role,
+            b.overhang,
+            list(b.rests_on),
+        )
+        for b in structure.blocks
+        if b.role == ROLE_STRUCTURE
+    ]
+    wstruct = Structure(
+        VoxelGrid(
+            filled,
+            structure.grid.pitch_mm,
+            np.asarray(structure.grid.origin_mm, dtype=float) - off * structure.grid.pitch_mm,
+        ),
+        wblocks,
+        structure.source,
+        structure.pattern,
+    )
+    a = analyse(wstruct)
+    for bid in a.infeasible:
+        a.rests_on.setdefault(bid, set())
+
+    # feeds and homes in the world
+    wfeeds = [(f.cell[0] + margin, f.cell[1] + margin) for f in feeds]
+    for fx, fy in wfeeds:
+        world.occupy(np.array([[fx, fy, 0], [fx, fy, 1]]))
+    stair_cols: set[tuple[int, int]] = set()
+    stairs: list[Stair] = []
+    for i, f in enumerate(feeds):
+        side, lane = _side_and_lane(f, nx, ny)
+        axis, sign = feedmod.SIDES[side]
+        face = margin if sign < 0 else margin + (ny if axis == 1 else nx)
+        st = Stair(i + 1, (axis, sign), face, (lane[0] + margin, lane[1] + margin), max_top)
+        stairs.append(st)
+        for x0, x1, y0, y1 in st.footprint(max_top):
+            stair_cols |= {(x, y) for x in range(x0, x1) for y in range(y0, y1)}
+    centre = (margin + nx / 2.0, margin + ny / 2.0)
+
+    def toward(p):  # farther from the structure is better for a parked robot
+        return abs(p[0] - centre[0]) + abs(p[1] - centre[1])
+
+    sched = Scheduler(world, model, a, carry, max([b.id for b in structure.blocks] + [0]) + 1)
+    # partition
+    ids = [b.id for b in wblocks if b.id not in a.infeasible]
+    cen = np.array(
+        [
+            [b.origin[0] + b.extent[0] / 2.0 - margin, b.origin[1] + b.extent[1] / 2.0 - margin]
+            for b in (a.blocks[i] for i in ids)
+        ]
+    ).reshape(-1, 2)
+    which = feedmod.partition(cen, feeds) if ids else np.zeros(0, dtype=int)
+    robot_blocks: list[list[int]] = [[] for _ in range(robots)]
+    robot_feed: list[int] = []
+    if shared_feed:
+        per = [list(range(r, robots, len(feeds))) for r in range(len(feeds))]  # robots of each feed
+        for fi, rs in enumerate(per):
+            mask = which == fi
+            sub = np.nonzero(mask)[0]
+            part = feedmod.split_shared(cen[sub], feeds[fi], len(rs)) if len(rs) else []
+            for j, k in zip(sub, part, strict=False):
+                robot_blocks[rs[k]].append(ids[j])
+        robot_feed = [r % len(feeds) for r in range(robots)]
+    else:
+        for j, fi in enumerate(which):
+            robot_blocks[int(fi)].append(ids[j])
+        robot_feed = list(range(robots))
+    avoid = set(stair_cols)
+    avoid |= {
+        (x, y)
+        for x in range(margin, margin + nx)
+        for y in range(margin, margin + ny)
+        if footprint[x - margin, y - margin]
+    }
+    for r in range(robots):
+        fi = robot_feed[r]
+        fx, fy = wfeeds[fi]
+        avoid |= {(fx, fy)}
+        home = _home_pose(world, model, (fx, fy), avoid, toward)
+        avoid |= {(c[0], c[1]) for c in body_cells(home[0], home[1], model.foot_clearance)}
+        st = stairs[0] if share_stairs else stairs[fi]
+        rid = f"r{r + 1}"
+        st.users.append(rid)
+        feeds[fi].robots.append(rid)
+        run = RobotRun(rid, r, (fx, fy, 0), home, st, order(a, robot_blocks[r], (fx, fy)))
+        sched.add_robot(run)
+
+    def needed_top(run, trip, last):
+        b = max(a.blocks[i].origin[2] for i in trip)
+        need = max(b - 2, 0) if last else b
+        return int(2 * math.ceil(need / 2))
+
+    sched.run(needed_top)
+    infeasible = dict(a.infeasible)
+    infeasible.update(sched.infeasible)
+
+    # --- the Plan message --------------------------------------------------------------------
+    all_blocks = {b.id: b for b in wblocks}
+    placed_stairs = [b for b in sched.stair_blocks if b.id in sched.place_end]
+    for b in placed_stairs:
+        all_blocks[b.id] = b
+    out_struct = Structure(wstruct.grid, list(all_blocks.values()), structure.source, structure.pattern)
+    plan = plan_pb2.Plan(version=1, carry=carry)
+    plan.structure.CopyFrom(out_struct.to_proto())
+    try:
+        plan.robot_model = str(Path(model.path).resolve().relative_to(REPO))
+    except ValueError:
+        plan.robot_model = Path(model.path).name
+    for fi, f in enumerate(feeds):
+        pf = plan.feeds.add(id=f.id, robots=f.robots)
+        pf.cell.x, pf.cell.y, pf.cell.z = wfeeds[fi][0], wfeeds[fi][1], 0
+    parties: dict[int, int] = {}
+    for run in sched.robots:
+        for act in run.timeline:
+            if act.kind == "wait":
+                parties[act.token] = parties.get(act.token, 0) + 1
+    schedule = []
+    for run in sched.robots:
+        rs = plan.robots.add(id=run.id, feed=feeds[robot_feed[run.index]].id)
+        rs.start.CopyFrom(start_pose(run))
+        program, sch = build_program(
+            run, model, {**a.blocks, **{b.id: b for b in sched.stair_blocks}}, parties
+        )
+        plan.programs.append(program)
+        schedule.extend(sch)
+    schedule.sort(key=lambda s: (s.start_s, s.robot, s.step_id))
+    plan.schedule.extend(schedule)
+    order_placed = sorted(placed_stairs, key=lambda b: sched.place_end[b.id])
+    plan.stair_removal_order.extend(b.id for b in reversed(order_placed))
+    for bid, why in sorted(infeasible.items()):
+        plan.infeasible.add(block_id=bid, reason=why)
+
+    placed_struct = [i for i in ids if i in sched.place_end and a.blocks[i].role != ROLE_STAIR]
+    voxels = int(sum(a.blocks[i].block_type.voxels for i in placed_struct))
+    makespan = max((r.t for r in sched.robots), default=0.0)
+    seconds = time.perf_counter() - t_start
+    metrics = {
+        "robots": robots,
+        "carry": carry,
+        "placements": len(placed_struct),
+        "stairs_blocks": len(placed_stairs),
+        "trips": sum(r.trips for r in sched.robots),
+        "makespan_s": round(makespan, 3),
+        "throughput_mm3_per_min": round(throughput_mm3_per_min(voxels, structure.grid.pitch_mm, makespan), 1),
+        "states_expanded": sched.expanded,
+        "seconds": round(seconds, 3),
+        "syncs": sched.next_token - 1,
+        "bound_hit": sched.bound_hit,
+        "infeasible": [{"block": bid, "reason": why} for bid, why in sorted(infeasible.items())],
+    }
+    m = plan.metrics
+    m.placements = metrics["placements"]
+    m.stairs_blocks = metrics["stairs_blocks"]
+    m.trips = metrics["trips"]
+    m.makespan_s = makespan
+    m.throughput_mm3_per_min = metrics["throughput_mm3_per_min"]
+    m.states_expanded = sched.expanded
+    m.seconds = seconds
+    m.bound_hit = sched.bound_hit
+    return PlanResult(plan, metrics, metrics["infeasible"])
+
+
+def _side_and_lane(f: feedmod.Feed, nx: int, ny: int) -> tuple[int, tuple[int, int]]:
+    """The side of the structure a feed serves, and the 4-wide stair lane beside it."""
+    if f.side >= 0:
+        return f.side, f.lane
+    x, y = f.cell
+    dists = [-y, y - ny + 1, -x, x - nx + 1]  # outside distance past each face
+    side = int(np.argmax(dists))
+    axis, _ = feedmod.SIDES[side]
+    length = nx if axis == 1 else ny
+    lat = x if axis == 1 else y
+    w = feedmod.LANE_WIDTH
+    lo = min(max(lat - w - 1, 0), max(length - w, 0))
+    return side, (lo, lo + min(w, length))
