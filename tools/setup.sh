@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 APT_PACKAGES=(
   cmake ninja-build g++ make
   libgtest-dev libgmock-dev googletest
-  nanopb libnanopb-dev protobuf-compiler python3-protobuf
+  nanopb libnanopb-dev protobuf-compiler python3-protobuf libmbedtls-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
   gcc-avr avr-libc binutils-avr
   gcc-riscv64-unknown-elf picolibc-riscv64-unknown-elf

@@ -1,0 +1,926 @@
+#include "interpreter.h"
+
+#include <math.h>
+#include <string.h>
+
+namespace milabot {
+namespace master {
+
+namespace {
+
+float heading_angle(milabot_v1_Heading h) {
+  switch (h) {
+    case milabot_v1_Heading_HEADING_PLUS_X: return 0.0f;
+    case milabot_v1_Heading_HEADING_PLUS_Y: return 0.5f * kPi;
+    case milabot_v1_Heading_HEADING_MINUS_X: return kPi;
+    case milabot_v1_Heading_HEADING_MINUS_Y: return -0.5f * kPi;
+  }
+  return 0.0f;
+}
+
+bool valid_foot(milabot_v1_Foot f) {
+  return f == milabot_v1_Foot_FOOT_A || f == milabot_v1_Foot_FOOT_B;
+}
+
+bool valid_heading(milabot_v1_Heading h) {
+  return h >= milabot_v1_Heading_HEADING_PLUS_X && h <= milabot_v1_Heading_HEADING_MINUS_Y;
+}
+
+uint8_t foot_index(milabot_v1_Foot f) { return f == milabot_v1_Foot_FOOT_B ? 1 : 0; }
+
+const milabot_v1_Vec3i& foot_pos(const milabot_v1_Pose& p, uint8_t foot) {
+  return foot == 0 ? p.foot_a : p.foot_b;
+}
+
+bool same_vec(const milabot_v1_Vec3i& a, const milabot_v1_Vec3i& b) {
+  return a.x == b.x && a.y == b.y && a.z == b.z;
+}
+
+// Why a step cannot be run at all, or nullptr.
+const char* step_problem(const milabot_v1_Step& s) {
+  if (s.id == 0) return "step id 0";
+  switch (s.which_action) {
+    case milabot_v1_Step_move_tag: {
+      const milabot_v1_Move& m = s.action.move;
+      if (m.kind < milabot_v1_MoveKind_MOVE_STEP_FULL ||
+          m.kind > milabot_v1_MoveKind_MOVE_TURN_CLIMB_DOWN) {
+        return "move: unknown kind";
+      }
+      if (!valid_foot(m.swing_foot)) return "move: no swing foot";
+      if (!m.has_target) return "move: no target";
+      if (!valid_heading(m.heading)) return "move: bad heading";
+      return nullptr;
+    }
+    case milabot_v1_Step_grip_tag:
+      return valid_foot(s.action.grip.foot) ? nullptr : "grip: no foot";
+    case milabot_v1_Step_release_tag:
+      return valid_foot(s.action.release.foot) ? nullptr : "release: no foot";
+    case milabot_v1_Step_stomp_tag:
+      return valid_foot(s.action.stomp.foot) ? nullptr : "stomp: no foot";
+    case milabot_v1_Step_pick_tag:
+      return (s.action.pick.carrier >= 1 && s.action.pick.carrier <= kCarrierCount)
+                 ? nullptr : "pick: carrier not 1..3";
+    case milabot_v1_Step_place_tag:
+      if (s.action.place.carrier < 1 || s.action.place.carrier > kCarrierCount) {
+        return "place: carrier not 1..3";
+      }
+      return s.action.place.rotation <= 3 ? nullptr : "place: rotation not 0..3";
+    case milabot_v1_Step_wait_sync_tag:
+      return s.action.wait_sync.parties >= 1 ? nullptr : "wait_sync: no parties";
+    case milabot_v1_Step_home_tag:
+      return nullptr;
+    default:
+      return "step has no action";
+  }
+}
+
+}  // namespace
+
+const char* state_name(Interpreter::State state) {
+  switch (state) {
+    case Interpreter::State::kIdle: return "idle";
+    case Interpreter::State::kSettleStart: return "settle_start";
+    case Interpreter::State::kReady: return "ready";
+    case Interpreter::State::kGrip: return "grip";
+    case Interpreter::State::kRelease: return "release";
+    case Interpreter::State::kMove: return "move";
+    case Interpreter::State::kSettle: return "settle";
+    case Interpreter::State::kRealignBack: return "realign_back";
+    case Interpreter::State::kCarrier: return "carrier";
+    case Interpreter::State::kWaitSync: return "wait_sync";
+    case Interpreter::State::kHome: return "home";
+    case Interpreter::State::kHolding: return "holding";
+    case Interpreter::State::kReopen: return "reopen";
+    case Interpreter::State::kFault: return "fault";
+  }
+  return "?";
+}
+
+Interpreter::Interpreter(RobotIo& io, const Geometry& geometry, const Calibration& calibration,
+                         const InterpreterParams& params)
+    : io_(io), geometry_(geometry), calibration_(calibration), params_(params) {
+  memset(&pose_, 0, sizeof(pose_));
+  memset(&current_, 0, sizeof(current_));
+  memset(&swing_target_, 0, sizeof(swing_target_));
+}
+
+milabot_v1_RobotMode Interpreter::mode() const {
+  switch (state_) {
+    case State::kIdle: return milabot_v1_RobotMode_ROBOT_IDLE;
+    case State::kFault: return milabot_v1_RobotMode_ROBOT_FAULT;
+    case State::kHolding:
+      return hold_ == HoldReason::kPause ? milabot_v1_RobotMode_ROBOT_PAUSED
+                                         : milabot_v1_RobotMode_ROBOT_HOLDING;
+    default:
+      if (hold_requested_ == HoldReason::kPause) return milabot_v1_RobotMode_ROBOT_PAUSED;
+      return milabot_v1_RobotMode_ROBOT_RUNNING;
+  }
+}
+
+uint32_t Interpreter::fault_bits() const {
+  uint32_t bits = fault_bits_;
+  for (uint8_t j = 0; j < kJointCount; ++j) {
+    JointReport r;
+    io_.joint(j, &r);
+    if (!r.present || r.was_reset || r.fault_bits != 0) bits |= 1u << j;
+  }
+  for (uint8_t f = 0; f < kFootCount; ++f) {
+    GripperReport r;
+    io_.foot(f, &r);
+    if (!r.present || r.was_reset || r.fault_bits != 0 || r.state == GripState::kJammed) {
+      bits |= 1u << (5 + f);
+    }
+  }
+  for (uint8_t k = 0; k < kCarrierCount; ++k) {
+    GripperReport r;
+    io_.carrier(k, &r);
+    if (!r.present || r.fault_bits != 0 || r.state == GripState::kJammed) bits |= 1u << (7 + k);
+  }
+  return bits;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Jobs.
+
+milabot_v1_ErrorCode Interpreter::validate_chunk(const milabot_v1_Job& chunk,
+                                                 const char** detail) const {
+  uint32_t last = job_active_ ? last_queued_ : 0;
+  for (pb_size_t i = 0; i < chunk.steps_count; ++i) {
+    const milabot_v1_Step& s = chunk.steps[i];
+    if (s.id <= last) {
+      *detail = "step ids must increase past the last queued step";
+      return milabot_v1_ErrorCode_ERROR_OUT_OF_ORDER;
+    }
+    last = s.id;
+    const char* problem = step_problem(s);
+    if (problem != nullptr) {
+      *detail = problem;
+      return milabot_v1_ErrorCode_ERROR_BAD_STEP;
+    }
+  }
+  if ((job_active_ ? count_ : 0) + chunk.steps_count > kQueueCapacity) {
+    *detail = "job window full: wait for steps to finish";
+    return milabot_v1_ErrorCode_ERROR_QUEUE_FULL;
+  }
+  return milabot_v1_ErrorCode_ERROR_NONE;
+}
+
+milabot_v1_ErrorCode Interpreter::accept_job(const milabot_v1_Job& chunk, uint32_t now_ms,
+                                             const char** detail) {
+  *detail = "";
+  if (state_ == State::kFault) {
+    *detail = "robot in fault: clear it first";
+    return milabot_v1_ErrorCode_ERROR_BAD_STATE;
+  }
+  if (chunk.job_id == 0) {
+    *detail = "job_id 0";
+    return milabot_v1_ErrorCode_ERROR_BAD_STEP;
+  }
+  if (job_active_) {
+    if (chunk.job_id != job_id_) {
+      *detail = "another job is running";
+      return milabot_v1_ErrorCode_ERROR_BUSY;
+    }
+    if (last_chunk_) {
+      *detail = "job already complete: no more chunks";
+      return milabot_v1_ErrorCode_ERROR_BAD_STATE;
+    }
+  } else if (chunk.job_id == finished_job_id_) {
+    *detail = "job already finished";
+    return milabot_v1_ErrorCode_ERROR_BAD_STATE;
+  }
+  milabot_v1_ErrorCode code = validate_chunk(chunk, detail);
+  if (code != milabot_v1_ErrorCode_ERROR_NONE) return code;
+
+  if (!job_active_) {
+    if (!chunk.has_start || !chunk.start.has_foot_a || !chunk.start.has_foot_b ||
+        !valid_foot(chunk.start.anchored) || !valid_heading(chunk.start.heading)) {
+      *detail = "first chunk needs the full start pose";
+      return milabot_v1_ErrorCode_ERROR_BAD_STEP;
+    }
+    // Both feet must stand gripped at the start.
+    for (uint8_t f = 0; f < kFootCount; ++f) {
+      GripperReport r;
+      io_.foot(f, &r);
+      if (!r.present || r.state != GripState::kClosed) {
+        *detail = "both feet must report closed to start";
+        return milabot_v1_ErrorCode_ERROR_BAD_STATE;
+      }
+    }
+    // Foot yaws from the start stance: A faces B, B faces A.
+    const milabot_v1_Pose& p = chunk.start;
+    const float dx = static_cast<float>(p.foot_b.x - p.foot_a.x);
+    const float dy = static_cast<float>(p.foot_b.y - p.foot_a.y);
+    float beta_ab = heading_angle(p.heading);
+    if (p.anchored == milabot_v1_Foot_FOOT_B) beta_ab = wrap_angle(beta_ab + kPi);
+    if (dx != 0.0f || dy != 0.0f) beta_ab = round_quarter(atan2f(dy, dx));
+    const float yaw_a = beta_ab;
+    const float yaw_b = wrap_angle(beta_ab + kPi);
+    JointVector now;
+    measured(&now);
+    JointVector stance;
+    const FootFrame fa = lattice_foot(geometry_, p.foot_a.x, p.foot_a.y, p.foot_a.z, yaw_a);
+    const FootFrame fb = lattice_foot(geometry_, p.foot_b.x, p.foot_b.y, p.foot_b.z, yaw_b);
+    if (solve(geometry_, fa, fb, p.anchored == milabot_v1_Foot_FOOT_A, now, &stance) !=
+        IkStatus::kOk) {
+      *detail = "start pose out of reach";
+      return milabot_v1_ErrorCode_ERROR_BAD_STEP;
+    }
+    for (int j = 0; j < kJointCount; ++j) {
+      if (fabsf(stance.q[j] - now.q[j]) > params_.start_tolerance_rad) {
+        *detail = "joints do not match the start pose";
+        return milabot_v1_ErrorCode_ERROR_BAD_STATE;
+      }
+    }
+    job_id_ = chunk.job_id;
+    job_active_ = true;
+    last_chunk_ = false;
+    last_done_ = 0;
+    last_queued_ = 0;
+    head_ = 0;
+    count_ = 0;
+    running_ = false;
+    failure_ = milabot_v1_FailReason_FAIL_NONE;
+    fault_bits_ = 0;
+    pose_ = p;
+    foot_yaw_[0] = yaw_a;
+    foot_yaw_[1] = yaw_b;
+    foot_open_cmd_[0] = foot_open_cmd_[1] = false;
+    reopen_foot_ = -1;
+    hold_ = hold_requested_ = HoldReason::kNone;
+    sync_released_ = false;
+    plan_.count = 2;
+    plan_.points[0] = now;
+    plan_.points[1] = stance;
+    plan_index_ = 0;
+    setpoint_ = now;
+    segment_.start(now, stance, params_.motion, params_.realign_back_speed, now_ms);
+    phase_ = 0;
+    state_ = State::kSettleStart;
+  }
+  for (pb_size_t i = 0; i < chunk.steps_count; ++i) {
+    queue_[(head_ + count_) % kQueueCapacity] = chunk.steps[i];
+    ++count_;
+    last_queued_ = chunk.steps[i].id;
+  }
+  if (chunk.last_chunk) last_chunk_ = true;
+  return milabot_v1_ErrorCode_ERROR_NONE;
+}
+
+void Interpreter::pop_front(milabot_v1_Step* out) {
+  *out = queue_[head_];
+  head_ = (head_ + 1) % kQueueCapacity;
+  --count_;
+}
+
+void Interpreter::push_front(const milabot_v1_Step& step) {
+  head_ = (head_ + kQueueCapacity - 1) % kQueueCapacity;
+  queue_[head_] = step;
+  ++count_;
+}
+
+void Interpreter::drop_job() {
+  job_active_ = false;
+  finished_job_id_ = job_id_;
+  count_ = 0;
+  head_ = 0;
+  running_ = false;
+  reopen_foot_ = -1;
+  hold_ = hold_requested_ = HoldReason::kNone;
+}
+
+milabot_v1_ErrorCode Interpreter::command(milabot_v1_CommandKind kind, uint32_t argument,
+                                          const char** detail) {
+  *detail = "";
+  switch (kind) {
+    case milabot_v1_CommandKind_COMMAND_PAUSE:
+      if (!job_active_ || state_ == State::kFault || state_ == State::kHolding) {
+        *detail = "nothing running to pause";
+        return milabot_v1_ErrorCode_ERROR_BAD_STATE;
+      }
+      if (hold_requested_ == HoldReason::kNone) hold_requested_ = HoldReason::kPause;
+      return milabot_v1_ErrorCode_ERROR_NONE;
+    case milabot_v1_CommandKind_COMMAND_RESUME:
+      if (job_active_ && state_ != State::kHolding && state_ != State::kFault &&
+          (hold_requested_ == HoldReason::kPause || hold_requested_ == HoldReason::kDisconnect)) {
+        hold_requested_ = HoldReason::kNone;  // resumed before the hold took effect
+        return milabot_v1_ErrorCode_ERROR_NONE;
+      }
+      if (state_ != State::kHolding) {
+        *detail = "not paused or holding";
+        return milabot_v1_ErrorCode_ERROR_BAD_STATE;
+      }
+      hold_ = HoldReason::kNone;
+      if (reopen_foot_ >= 0) {
+        const uint8_t f = static_cast<uint8_t>(reopen_foot_);
+        if (!open_foot(f)) {
+          fail(milabot_v1_FailReason_FAIL_FOOT_RULE, phase_start_ms_);
+          *detail = "cannot reopen the foot: the other is not closed";
+          return milabot_v1_ErrorCode_ERROR_BAD_STATE;
+        }
+        state_ = State::kReopen;
+        phase_ = 0;
+        phase_start_ms_ = 0;  // set on the next tick
+      } else {
+        state_ = State::kReady;
+      }
+      return milabot_v1_ErrorCode_ERROR_NONE;
+    case milabot_v1_CommandKind_COMMAND_ABORT:
+      if (!job_active_ || state_ == State::kFault) {
+        *detail = state_ == State::kFault ? "in fault: use CLEAR_FAULT" : "no job to abort";
+        return milabot_v1_ErrorCode_ERROR_BAD_STATE;
+      }
+      hold_requested_ = HoldReason::kAbort;
+      return milabot_v1_ErrorCode_ERROR_NONE;
+    case milabot_v1_CommandKind_COMMAND_CLEAR_FAULT:
+      if (state_ != State::kFault) {
+        *detail = "no fault to clear";
+        return milabot_v1_ErrorCode_ERROR_BAD_STATE;
+      }
+      io_.clear_all_faults();
+      fault_bits_ = 0;
+      failure_ = milabot_v1_FailReason_FAIL_NONE;
+      drop_job();
+      state_ = State::kIdle;
+      return milabot_v1_ErrorCode_ERROR_NONE;
+    case milabot_v1_CommandKind_COMMAND_SYNC_RELEASE:
+      sync_released_ = true;
+      sync_released_token_ = argument;
+      return milabot_v1_ErrorCode_ERROR_NONE;
+    default:
+      *detail = "unknown command";
+      return milabot_v1_ErrorCode_ERROR_MALFORMED;
+  }
+}
+
+void Interpreter::set_connected(bool connected) {
+  connected_ = connected;
+  if (!connected && job_active_ && state_ != State::kFault && state_ != State::kHolding &&
+      hold_requested_ == HoldReason::kNone) {
+    hold_requested_ = HoldReason::kDisconnect;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Feet: the foot rule.
+
+bool Interpreter::foot_rule_allows_open(uint8_t foot) const {
+  const uint8_t other = foot == 0 ? 1 : 0;
+  if (foot_open_cmd_[other]) return false;
+  GripperReport r;
+  io_.foot(other, &r);
+  return r.present && !r.was_reset && r.state == GripState::kClosed && r.fault_bits == 0;
+}
+
+bool Interpreter::open_foot(uint8_t foot) {
+  if (!foot_rule_allows_open(foot)) return false;
+  if (!io_.command_foot(foot, true)) return false;
+  foot_open_cmd_[foot] = true;
+  pose_.anchored = foot == 0 ? milabot_v1_Foot_FOOT_B : milabot_v1_Foot_FOOT_A;
+  return true;
+}
+
+void Interpreter::close_foot(uint8_t foot) {
+  io_.command_foot(foot, false);
+  foot_open_cmd_[foot] = false;
+}
+
+// Returns false (and faults) when something is wrong enough to stop whatever runs.
+bool Interpreter::check_safety(uint32_t now_ms) {
+  for (uint8_t f = 0; f < kFootCount; ++f) {
+    GripperReport r;
+    io_.foot(f, &r);
+    if (!r.present || r.was_reset) {
+      fail(milabot_v1_FailReason_FAIL_MODULE_LOST, now_ms);
+      return false;
+    }
+  }
+  for (uint8_t f = 0; f < kFootCount; ++f) {
+    if (!foot_open_cmd_[f]) continue;
+    const uint8_t other = f == 0 ? 1 : 0;
+    GripperReport r;
+    io_.foot(other, &r);
+    if (foot_open_cmd_[other] || r.state != GripState::kClosed) {
+      close_foot(f);  // closing is always allowed; never leave both open
+      fail(milabot_v1_FailReason_FAIL_FOOT_RULE, now_ms);
+      return false;
+    }
+  }
+  for (uint8_t j = 0; j < kJointCount; ++j) {
+    JointReport r;
+    io_.joint(j, &r);
+    if (!r.present || r.was_reset) {
+      fail(milabot_v1_FailReason_FAIL_MODULE_LOST, now_ms);
+      return false;
+    }
+    if (r.hard_fault) {
+      fail(milabot_v1_FailReason_FAIL_JOINT_FAULT, now_ms);
+      return false;
+    }
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Motion.
+
+void Interpreter::measured(JointVector* q) const {
+  for (uint8_t j = 0; j < kJointCount; ++j) {
+    JointReport r;
+    io_.joint(j, &r);
+    q->q[j] = r.present ? r.position_rad - calibration_.offset_rad[j] : setpoint_.q[j];
+  }
+}
+
+void Interpreter::send_setpoint() {
+  float module[kJointCount];
+  for (int j = 0; j < kJointCount; ++j) module[j] = setpoint_.q[j] + calibration_.offset_rad[j];
+  io_.set_joint_targets(module);
+}
+
+FootFrame Interpreter::foot_frame(uint8_t foot) const {
+  const milabot_v1_Vec3i& p = foot_pos(pose_, foot);
+  return lattice_foot(geometry_, p.x, p.y, p.z, foot_yaw_[foot]);
+}
+
+bool Interpreter::settled(const JointVector& target) const {
+  JointVector now;
+  measured(&now);
+  for (int j = 0; j < kJointCount; ++j) {
+    if (fabsf(now.q[j] - target.q[j]) > params_.settle_tolerance_rad) return false;
+  }
+  return true;
+}
+
+bool Interpreter::tracking_trouble() const {
+  JointVector now;
+  measured(&now);
+  for (uint8_t j = 0; j < kJointCount; ++j) {
+    JointReport r;
+    io_.joint(j, &r);
+    if (r.tracking_fault) return true;
+    if (fabsf(now.q[j] - setpoint_.q[j]) > params_.deviation_rad) return true;
+  }
+  return false;
+}
+
+void Interpreter::start_segment(uint32_t now_ms, float speed) {
+  segment_.start(plan_.points[plan_index_], plan_.points[plan_index_ + 1], params_.motion, speed,
+                 now_ms);
+  segment_speed_ = speed;
+  state_ = State::kMove;
+}
+
+void Interpreter::realign(uint32_t now_ms) {
+  ++attempt_;
+  if (attempt_ > params_.max_realign_attempts) {
+    fail(milabot_v1_FailReason_FAIL_TRACKING, now_ms);
+    return;
+  }
+  emit(milabot_v1_StepEventKind_STEP_REALIGNING, milabot_v1_FailReason_FAIL_NONE, attempt_);
+  for (uint8_t j = 0; j < kJointCount; ++j) {
+    JointReport r;
+    io_.joint(j, &r);
+    if (r.tracking_fault) io_.clear_joint_faults(j);  // recovery clears it on purpose
+  }
+  // Back to the last valid pose (the start of the failed segment), slowly, from where we are.
+  JointVector now;
+  measured(&now);
+  setpoint_ = now;
+  segment_.start(now, plan_.points[plan_index_], params_.motion, params_.realign_back_speed,
+                 now_ms);
+  phase_ = 0;
+  phase_start_ms_ = now_ms;
+  state_ = State::kRealignBack;
+}
+
+void Interpreter::motion_done(uint32_t now_ms) {
+  if (current_.which_action == milabot_v1_Step_move_tag) {
+    const milabot_v1_Move& m = current_.action.move;
+    if (swing_foot_ == 0) {
+      pose_.foot_a = m.target;
+      pose_.has_foot_a = true;
+    } else {
+      pose_.foot_b = m.target;
+      pose_.has_foot_b = true;
+    }
+    pose_.heading = m.heading;
+    pose_.anchored = swing_foot_ == 0 ? milabot_v1_Foot_FOOT_B : milabot_v1_Foot_FOOT_A;
+    foot_yaw_[swing_foot_] = static_cast<float>(swing_heading_) * 0.5f * kPi;
+  }
+  finish_step(now_ms);
+}
+
+// Starts the motion of the current Move or Stomp step; false (and a failure) when it cannot.
+bool Interpreter::start_plan(uint32_t now_ms) {
+  const bool is_move = current_.which_action == milabot_v1_Step_move_tag;
+  const milabot_v1_Foot foot = is_move ? current_.action.move.swing_foot : current_.action.stomp.foot;
+  swing_foot_ = foot_index(foot);
+  const uint8_t anchor = swing_foot_ == 0 ? 1 : 0;
+  GripperReport anchor_r, swing_r;
+  io_.foot(anchor, &anchor_r);
+  io_.foot(swing_foot_, &swing_r);
+  if (foot_open_cmd_[anchor] || anchor_r.state != GripState::kClosed) {
+    fail(milabot_v1_FailReason_FAIL_FOOT_RULE, now_ms);
+    return false;
+  }
+  if (!foot_open_cmd_[swing_foot_] || swing_r.state != GripState::kOpen) {
+    fail(milabot_v1_FailReason_FAIL_BAD_STEP, now_ms);  // the swinging foot was never released
+    return false;
+  }
+  const FootFrame anchor_f = foot_frame(anchor);
+  const FootFrame from = foot_frame(swing_foot_);
+  JointVector now;
+  measured(&now);
+  IkStatus s;
+  if (is_move) {
+    const milabot_v1_Move& m = current_.action.move;
+    // The swinging foot turns with the body and lands square on the lattice.
+    const float turn = wrap_angle(heading_angle(m.heading) - heading_angle(pose_.heading));
+    const float yaw_to = round_quarter(foot_yaw_[swing_foot_] + turn);
+    swing_heading_ = static_cast<int32_t>(floorf(yaw_to / (0.5f * kPi) + 0.5f));
+    swing_target_ = m.target;
+    const FootFrame to = lattice_foot(geometry_, m.target.x, m.target.y, m.target.z, yaw_to);
+    s = plan_swing(geometry_, params_.motion, anchor_f, anchor == 0, from, to, setpoint_, &plan_);
+  } else {
+    s = plan_stomp(geometry_, params_.motion, anchor_f, anchor == 0, from, params_.stomp_press_m,
+                   setpoint_, &plan_);
+  }
+  if (s != IkStatus::kOk) {
+    fail(milabot_v1_FailReason_FAIL_UNREACHABLE, now_ms);
+    return false;
+  }
+  plan_index_ = 0;
+  start_segment(now_ms, 1.0f);
+  return true;
+}
+
+void Interpreter::run_motion(uint32_t now_ms) {
+  if (state_ == State::kMove) {
+    const bool done = segment_.sample(now_ms, &setpoint_);
+    send_setpoint();
+    if (tracking_trouble()) {
+      realign(now_ms);
+      return;
+    }
+    if (done) {
+      state_ = State::kSettle;
+      phase_start_ms_ = now_ms;
+    }
+    return;
+  }
+  if (state_ == State::kSettle) {
+    if (tracking_trouble()) {
+      realign(now_ms);
+      return;
+    }
+    if (settled(segment_.to())) {
+      ++plan_index_;
+      if (plan_index_ + 1 >= plan_.count) {
+        motion_done(now_ms);
+      } else {
+        start_segment(now_ms, 1.0f);
+      }
+      return;
+    }
+    if (now_ms - phase_start_ms_ > params_.settle_timeout_ms) realign(now_ms);  // deviation
+    return;
+  }
+  // kRealignBack: phase 0 moving back, phase 1 settling there.
+  if (phase_ == 0) {
+    const bool done = segment_.sample(now_ms, &setpoint_);
+    send_setpoint();
+    if (tracking_trouble()) {
+      realign(now_ms);
+      return;
+    }
+    if (done) {
+      phase_ = 1;
+      phase_start_ms_ = now_ms;
+    }
+    return;
+  }
+  if (tracking_trouble()) {
+    realign(now_ms);
+    return;
+  }
+  if (settled(segment_.to())) {
+    float speed = params_.realign_approach_speed;
+    for (uint8_t i = 1; i < attempt_; ++i) speed *= 0.5f;
+    start_segment(now_ms, speed);  // re-approach the same segment, slowly
+    return;
+  }
+  if (now_ms - phase_start_ms_ > params_.settle_timeout_ms) realign(now_ms);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Steps.
+
+void Interpreter::emit(milabot_v1_StepEventKind kind, milabot_v1_FailReason reason,
+                       uint32_t attempt) {
+  milabot_v1_StepEvent e = milabot_v1_StepEvent_init_zero;
+  e.job_id = job_id_;
+  e.step_id = running_ ? current_.id : 0;
+  e.kind = kind;
+  e.reason = reason;
+  e.attempt = attempt;
+  if (events_ != nullptr) events_->on_step_event(e);
+}
+
+void Interpreter::fail(milabot_v1_FailReason reason, uint32_t now_ms) {
+  (void)now_ms;
+  if (state_ == State::kFault) return;
+  emit(milabot_v1_StepEventKind_STEP_FAILED, reason, attempt_);
+  running_ = false;
+  failure_ = reason;
+  switch (reason) {
+    case milabot_v1_FailReason_FAIL_FOOT_RULE: fault_bits_ |= kFaultFootRule; break;
+    case milabot_v1_FailReason_FAIL_TRACKING: fault_bits_ |= kFaultTracking; break;
+    case milabot_v1_FailReason_FAIL_JOINT_FAULT: fault_bits_ |= kFaultJoint; break;
+    case milabot_v1_FailReason_FAIL_GRIPPER_JAMMED: fault_bits_ |= kFaultGripper; break;
+    case milabot_v1_FailReason_FAIL_MODULE_LOST: fault_bits_ |= kFaultModuleLost; break;
+    case milabot_v1_FailReason_FAIL_UNREACHABLE: fault_bits_ |= kFaultUnreachable; break;
+    default: fault_bits_ |= kFaultBadStep; break;
+  }
+  // Hold: joints where they are, both feet closed.
+  measured(&setpoint_);
+  send_setpoint();
+  close_foot(0);
+  close_foot(1);
+  state_ = State::kFault;
+}
+
+void Interpreter::finish_step(uint32_t now_ms) {
+  if (current_.has_expected) {
+    const milabot_v1_Pose& e = current_.expected;
+    if ((e.has_foot_a && !same_vec(e.foot_a, pose_.foot_a)) ||
+        (e.has_foot_b && !same_vec(e.foot_b, pose_.foot_b))) {
+      fail(milabot_v1_FailReason_FAIL_BAD_STEP, now_ms);  // program and robot disagree
+      return;
+    }
+  }
+  last_done_ = current_.id;
+  emit(milabot_v1_StepEventKind_STEP_DONE, milabot_v1_FailReason_FAIL_NONE, attempt_);
+  running_ = false;
+  state_ = State::kReady;
+}
+
+void Interpreter::enter_holding(uint32_t now_ms) {
+  (void)now_ms;
+  const HoldReason reason = hold_requested_;
+  hold_requested_ = HoldReason::kNone;
+  for (uint8_t f = 0; f < kFootCount; ++f) {
+    if (foot_open_cmd_[f]) {
+      close_foot(f);
+      if (reason != HoldReason::kAbort) reopen_foot_ = static_cast<int8_t>(f);
+    }
+  }
+  if (reason == HoldReason::kAbort) {
+    drop_job();
+    state_ = State::kIdle;
+    return;
+  }
+  hold_ = reason;
+  state_ = State::kHolding;
+}
+
+void Interpreter::begin_step(uint32_t now_ms) {
+  pop_front(&current_);
+  running_ = true;
+  attempt_ = 0;
+  phase_ = 0;
+  phase_start_ms_ = now_ms;
+  emit(milabot_v1_StepEventKind_STEP_STARTED, milabot_v1_FailReason_FAIL_NONE, 0);
+  switch (current_.which_action) {
+    case milabot_v1_Step_grip_tag:
+      close_foot(foot_index(current_.action.grip.foot));
+      state_ = State::kGrip;
+      return;
+    case milabot_v1_Step_release_tag: {
+      const uint8_t f = foot_index(current_.action.release.foot);
+      if (!open_foot(f)) {
+        fail(milabot_v1_FailReason_FAIL_FOOT_RULE, now_ms);
+        return;
+      }
+      state_ = State::kRelease;
+      return;
+    }
+    case milabot_v1_Step_move_tag:
+    case milabot_v1_Step_stomp_tag:
+      start_plan(now_ms);
+      return;
+    case milabot_v1_Step_pick_tag:
+    case milabot_v1_Step_place_tag: {
+      carrier_ = static_cast<uint8_t>((current_.which_action == milabot_v1_Step_pick_tag
+                                           ? current_.action.pick.carrier
+                                           : current_.action.place.carrier) - 1);
+      GripperReport r;
+      io_.carrier(carrier_, &r);
+      if (!r.present) {
+        fail(milabot_v1_FailReason_FAIL_MODULE_LOST, now_ms);
+        return;
+      }
+      io_.command_carrier(carrier_, true);
+      state_ = State::kCarrier;
+      return;
+    }
+    case milabot_v1_Step_wait_sync_tag:
+      emit(milabot_v1_StepEventKind_STEP_WAITING_SYNC, milabot_v1_FailReason_FAIL_NONE, 0);
+      state_ = State::kWaitSync;
+      return;
+    case milabot_v1_Step_home_tag:
+      close_foot(0);
+      close_foot(1);
+      state_ = State::kHome;
+      return;
+    default:
+      fail(milabot_v1_FailReason_FAIL_BAD_STEP, now_ms);
+      return;
+  }
+}
+
+void Interpreter::tick(uint32_t now_ms) {
+  if (state_ == State::kIdle) return;
+  if (state_ == State::kFault) {
+    // Keep holding: feet closed (a reset foot is told again), joints where they were put.
+    return;
+  }
+  if (!check_safety(now_ms)) return;
+  switch (state_) {
+    case State::kSettleStart: {
+      if (phase_ == 0) {
+        if (segment_.sample(now_ms, &setpoint_)) {
+          phase_ = 1;
+          phase_start_ms_ = now_ms;
+        }
+        send_setpoint();
+        return;
+      }
+      if (settled(plan_.points[1])) {
+        state_ = State::kReady;
+      } else if (now_ms - phase_start_ms_ > params_.settle_timeout_ms) {
+        fail(milabot_v1_FailReason_FAIL_TRACKING, now_ms);
+      }
+      return;
+    }
+    case State::kReady:
+      if (hold_requested_ != HoldReason::kNone) {
+        enter_holding(now_ms);
+      } else if (count_ > 0) {
+        begin_step(now_ms);
+      } else if (last_chunk_) {
+        drop_job();  // job done
+        state_ = State::kIdle;
+      }
+      return;
+    case State::kGrip:
+    case State::kRelease:
+    case State::kReopen: {
+      const uint8_t f = state_ == State::kGrip ? foot_index(current_.action.grip.foot)
+                        : state_ == State::kRelease ? foot_index(current_.action.release.foot)
+                                                    : static_cast<uint8_t>(reopen_foot_);
+      if (phase_start_ms_ == 0) phase_start_ms_ = now_ms;
+      GripperReport r;
+      io_.foot(f, &r);
+      const GripState want = state_ == State::kGrip ? GripState::kClosed : GripState::kOpen;
+      if (r.state == want) {
+        if (state_ == State::kReopen) {
+          reopen_foot_ = -1;
+          state_ = State::kReady;
+        } else {
+          finish_step(now_ms);
+        }
+      } else if (r.state == GripState::kJammed ||
+                 now_ms - phase_start_ms_ > params_.gripper_timeout_ms) {
+        fail(milabot_v1_FailReason_FAIL_GRIPPER_JAMMED, now_ms);
+      }
+      return;
+    }
+    case State::kMove:
+    case State::kSettle:
+    case State::kRealignBack:
+      run_motion(now_ms);
+      return;
+    case State::kCarrier: {
+      GripperReport r;
+      io_.carrier(carrier_, &r);
+      if (!r.present) {
+        fail(milabot_v1_FailReason_FAIL_MODULE_LOST, now_ms);
+        return;
+      }
+      if (r.state == GripState::kJammed ||
+          (phase_ != 1 && now_ms - phase_start_ms_ > params_.gripper_timeout_ms)) {
+        fail(milabot_v1_FailReason_FAIL_GRIPPER_JAMMED, now_ms);
+        return;
+      }
+      if (phase_ == 0 && r.state == GripState::kOpen) {
+        phase_ = 1;
+        phase_start_ms_ = now_ms;
+      } else if (phase_ == 1 && now_ms - phase_start_ms_ >= params_.carrier_dwell_ms) {
+        io_.command_carrier(carrier_, false);
+        phase_ = 2;
+        phase_start_ms_ = now_ms;
+      } else if (phase_ == 2 && r.state == GripState::kClosed) {
+        finish_step(now_ms);
+      }
+      return;
+    }
+    case State::kWaitSync:
+      if (hold_requested_ == HoldReason::kAbort) {
+        fail(milabot_v1_FailReason_FAIL_ABORTED, now_ms);
+        return;
+      }
+      if (hold_requested_ != HoldReason::kNone) {
+        // Waiting is not a motion: hold now and wait again after the resume.
+        push_front(current_);
+        running_ = false;
+        enter_holding(now_ms);
+        return;
+      }
+      if (sync_released_ && sync_released_token_ == current_.action.wait_sync.token) {
+        sync_released_ = false;
+        finish_step(now_ms);
+      }
+      return;
+    case State::kHome: {
+      if (phase_ == 0) {
+        GripperReport a, b;
+        io_.foot(0, &a);
+        io_.foot(1, &b);
+        if (a.state == GripState::kClosed && b.state == GripState::kClosed) {
+          JointVector now, stance;
+          measured(&now);
+          if (solve(geometry_, foot_frame(0), foot_frame(1), pose_.anchored != milabot_v1_Foot_FOOT_B,
+                    now, &stance) != IkStatus::kOk) {
+            fail(milabot_v1_FailReason_FAIL_UNREACHABLE, now_ms);
+            return;
+          }
+          plan_.count = 2;
+          plan_.points[0] = now;
+          plan_.points[1] = stance;
+          segment_.start(now, stance, params_.motion, params_.realign_back_speed, now_ms);
+          phase_ = 1;
+        } else if (now_ms - phase_start_ms_ > params_.gripper_timeout_ms) {
+          fail(milabot_v1_FailReason_FAIL_GRIPPER_JAMMED, now_ms);
+        }
+        return;
+      }
+      if (phase_ == 1) {
+        if (segment_.sample(now_ms, &setpoint_)) {
+          phase_ = 2;
+          phase_start_ms_ = now_ms;
+        }
+        send_setpoint();
+        return;
+      }
+      if (settled(plan_.points[1])) {
+        finish_step(now_ms);
+      } else if (now_ms - phase_start_ms_ > params_.settle_timeout_ms) {
+        fail(milabot_v1_FailReason_FAIL_TRACKING, now_ms);
+      }
+      return;
+    }
+    case State::kHolding:
+    case State::kIdle:
+    case State::kFault:
+      return;
+  }
+}
+
+void Interpreter::fill_telemetry(milabot_v1_Telemetry* t, uint32_t now_ms) const {
+  *t = milabot_v1_Telemetry_init_zero;
+  t->time_ms = now_ms;
+  t->mode = mode();
+  t->job_id = job_id_;
+  t->step_id = current_step_id();
+  t->last_done_step_id = last_done_;
+  t->joints_count = kJointCount;
+  for (uint8_t j = 0; j < kJointCount; ++j) {
+    JointReport r;
+    io_.joint(j, &r);
+    milabot_v1_JointState& s = t->joints[j];
+    s.target_rad = setpoint_.q[j];
+    s.position_rad = r.position_rad - calibration_.offset_rad[j];
+    s.velocity_rad_s = r.velocity_rad_s;
+    s.current_a = r.current_a;
+    s.fault_bits = r.fault_bits;
+  }
+  t->feet_count = kFootCount;
+  for (uint8_t f = 0; f < kFootCount; ++f) {
+    GripperReport r;
+    io_.foot(f, &r);
+    t->feet[f] = static_cast<milabot_v1_GripperState>(r.state);
+  }
+  t->carriers_count = kCarrierCount;
+  for (uint8_t k = 0; k < kCarrierCount; ++k) {
+    GripperReport r;
+    io_.carrier(k, &r);
+    t->carriers[k] = static_cast<milabot_v1_GripperState>(r.state);
+  }
+  t->fault_bits = fault_bits();
+  t->has_pose = job_active_ || finished_job_id_ != 0;
+  t->pose = pose_;
+}
+
+}  // namespace master
+}  // namespace milabot

@@ -1,0 +1,67 @@
+// Swing motions: a foot move as a short list of joint-space waypoints, and the time-synchronised
+// segment that drives all five joints from one waypoint to the next in the same duration.
+//
+// A swing of the free foot from `from` to `to` about the anchored foot is: lift straight up to
+// the hover level (one `lift` above the higher of both levels), transfer at that level (an arc
+// about the anchored foot for turns, a line otherwise, raised wherever the feet would come
+// closer than the folded reach), then lower straight down onto the target. Every waypoint is a
+// full IK solution with the swing foot flat, so the foot never drags and lands square.
+#ifndef MILABOT_MASTER_MOTION_H
+#define MILABOT_MASTER_MOTION_H
+
+#include <stdint.h>
+
+#include "kinematics.h"
+
+namespace milabot {
+namespace master {
+
+constexpr int kMaxWaypoints = 10;
+
+struct MotionParams {
+  float lift_m = 0.0325f;            // hover above the higher of the two patches (half a pitch)
+  float min_ankle_distance_m = 0.130f;  // transfer points: folded reach (127 mm) plus 3 mm
+  uint8_t transfer_points = 4;       // waypoints on the transfer arc
+  float max_joint_speed_rad_s = 0.8f;
+  uint32_t min_segment_ms = 120;
+};
+
+struct MotionPlan {
+  JointVector points[kMaxWaypoints];
+  uint8_t count = 0;
+};
+
+// Plans a swing of the free foot. `anchor` is the gripped foot, `anchored_a` says which one it
+// is; `from`/`to` are the free foot's frames; `start` the current joint vector (first point).
+IkStatus plan_swing(const Geometry& g, const MotionParams& p, const FootFrame& anchor,
+                    bool anchored_a, const FootFrame& from, const FootFrame& to,
+                    const JointVector& start, MotionPlan* out);
+
+// Plans a press of the free foot at its place: up `lift`, down `press` below contact, back.
+IkStatus plan_stomp(const Geometry& g, const MotionParams& p, const FootFrame& anchor,
+                    bool anchored_a, const FootFrame& foot, float press_m,
+                    const JointVector& start, MotionPlan* out);
+
+// One time-synchronised segment: every joint starts and ends together (duration set by the joint
+// with the largest travel at `speed_scale` of the top speed), with a smooth (cosine) profile.
+class Segment {
+ public:
+  void start(const JointVector& from, const JointVector& to, const MotionParams& p,
+             float speed_scale, uint32_t now_ms);
+  // Setpoint at `now_ms`; true once the segment's time is over (setpoint == `to`).
+  bool sample(uint32_t now_ms, JointVector* q) const;
+  uint32_t duration_ms() const { return duration_ms_; }
+  const JointVector& from() const { return from_; }
+  const JointVector& to() const { return to_; }
+
+ private:
+  JointVector from_;
+  JointVector to_;
+  uint32_t start_ms_ = 0;
+  uint32_t duration_ms_ = 0;
+};
+
+}  // namespace master
+}  // namespace milabot
+
+#endif  // MILABOT_MASTER_MOTION_H

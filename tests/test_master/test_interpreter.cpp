@@ -1,0 +1,345 @@
+// The step interpreter on fake register-level modules over the simulated I2C bus.
+#include <gtest/gtest.h>
+#include <math.h>
+
+#include <random>
+
+#include "rig.h"
+
+namespace milabot {
+namespace test {
+namespace {
+
+using master::Interpreter;
+using State = master::Interpreter::State;
+constexpr auto A = milabot_v1_Foot_FOOT_A;
+constexpr auto B = milabot_v1_Foot_FOOT_B;
+constexpr auto PX = milabot_v1_Heading_HEADING_PLUS_X;
+constexpr auto PY = milabot_v1_Heading_HEADING_PLUS_Y;
+constexpr auto MY = milabot_v1_Heading_HEADING_MINUS_Y;
+
+// The joint angles of a stance with foot A at `a` (yaw ya) and foot B at `b` (yaw yb).
+master::JointVector stance(milabot_v1_Vec3i a, float ya, milabot_v1_Vec3i b, float yb,
+                           bool anchored_a) {
+  master::Geometry g;
+  master::JointVector q;
+  EXPECT_EQ(master::solve(g, master::lattice_foot(g, a.x, a.y, a.z, ya),
+                          master::lattice_foot(g, b.x, b.y, b.z, yb), anchored_a,
+                          master::JointVector(), &q),
+            master::IkStatus::kOk);
+  return q;
+}
+
+void expect_joints_at(Rig& rig, const master::JointVector& q, float tol = 2e-3f) {
+  for (int j = 0; j < 5; ++j) {
+    EXPECT_NEAR(rig.joints_[j].target(), q.q[j], tol) << "joint " << j << " target";
+    EXPECT_NEAR(rig.joints_[j].position(), q.q[j], 0.05f) << "joint " << j << " position";
+  }
+}
+
+TEST(Interpreter, ScanFindsEveryModule) {
+  Rig rig;
+  EXPECT_EQ(rig.found, 10);
+  milabot_v1_ModuleInfo info[12];
+  EXPECT_EQ(rig.manager_.module_info(info, 12), 10);
+  EXPECT_EQ(info[5].kind, milabot_v1_ModuleKind_MODULE_FOOT);
+  EXPECT_TRUE(info[9].present);
+}
+
+// Release B, move B, grip B: the joints end on the IK of the new stance.
+struct MoveCase {
+  const char* name;
+  milabot_v1_Pose start;
+  milabot_v1_MoveKind kind;
+  milabot_v1_Vec3i target;
+  milabot_v1_Heading heading;
+  float yaw_b_end;  // world yaw of foot B after the move
+};
+
+TEST(Interpreter, EveryMoveKindEndsOnItsStance) {
+  const milabot_v1_Pose flat = standard_start();
+  const milabot_v1_Pose high = pose(vec(0, 0, 1), vec(2, 0, 1), PX, A);
+  const MoveCase cases[] = {
+      {"step_full", flat, milabot_v1_MoveKind_MOVE_STEP_FULL, vec(4, 0, 0), PX, master::kPi},
+      {"step_half", flat, milabot_v1_MoveKind_MOVE_STEP_HALF, vec(3, 0, 0), PX, master::kPi},
+      {"turn_left", flat, milabot_v1_MoveKind_MOVE_TURN_LEFT, vec(0, 2, 0), PY, -0.5f * master::kPi},
+      {"turn_right", flat, milabot_v1_MoveKind_MOVE_TURN_RIGHT, vec(0, -2, 0), MY, 0.5f * master::kPi},
+      {"climb_up", flat, milabot_v1_MoveKind_MOVE_CLIMB_UP, vec(3, 0, 1), PX, master::kPi},
+      {"climb_down", high, milabot_v1_MoveKind_MOVE_CLIMB_DOWN, vec(3, 0, 0), PX, master::kPi},
+      {"turn_climb_up", flat, milabot_v1_MoveKind_MOVE_TURN_CLIMB_UP, vec(0, 3, 1), PY,
+       -0.5f * master::kPi},
+      {"turn_climb_down", high, milabot_v1_MoveKind_MOVE_TURN_CLIMB_DOWN, vec(0, -3, 0), MY,
+       0.5f * master::kPi},
+  };
+  for (const MoveCase& c : cases) {
+    SCOPED_TRACE(c.name);
+    Rig rig(c.start);
+    ASSERT_EQ(rig.submit(7, {release_step(1, B), move_step(2, c.kind, B, c.target, c.heading),
+                             grip_step(3, B)},
+                         true, &c.start),
+              milabot_v1_ErrorCode_ERROR_NONE);
+    ASSERT_TRUE(rig.run_until_idle(60000)) << master::state_name(rig.interpreter_.state());
+    EXPECT_EQ(rig.done_ids(), (std::vector<uint32_t>{1, 2, 3}));
+    const master::JointVector q = stance(c.start.foot_a, 0.0f, c.target, c.yaw_b_end, true);
+    expect_joints_at(rig, q);
+    EXPECT_TRUE(rig.feet_[0].physically_closed());
+    EXPECT_TRUE(rig.feet_[1].physically_closed());
+    const milabot_v1_Pose& p = rig.interpreter_.pose();
+    EXPECT_EQ(p.foot_b.x, c.target.x);
+    EXPECT_EQ(p.foot_b.y, c.target.y);
+    EXPECT_EQ(p.foot_b.z, c.target.z);
+    EXPECT_EQ(rig.monitor_.violations(), 0u);
+  }
+}
+
+TEST(Interpreter, WalksForwardSwappingTheAnchoredFoot) {
+  Rig rig;
+  const milabot_v1_Pose start = standard_start();
+  ASSERT_EQ(rig.submit(1,
+                       {release_step(1, B),
+                        move_step(2, milabot_v1_MoveKind_MOVE_STEP_FULL, B, vec(4, 0, 0), PX),
+                        grip_step(3, B), release_step(4, A),
+                        move_step(5, milabot_v1_MoveKind_MOVE_STEP_FULL, A, vec(2, 0, 0), PX),
+                        grip_step(6, A)},
+                       true, &start),
+            milabot_v1_ErrorCode_ERROR_NONE);
+  ASSERT_TRUE(rig.run_until_idle(60000));
+  EXPECT_EQ(rig.done_ids(), (std::vector<uint32_t>{1, 2, 3, 4, 5, 6}));
+  expect_joints_at(rig, stance(vec(2, 0, 0), 0.0f, vec(4, 0, 0), master::kPi, false));
+  EXPECT_EQ(rig.interpreter_.pose().foot_a.x, 2);
+  EXPECT_EQ(rig.monitor_.violations(), 0u);
+}
+
+TEST(Interpreter, CarrierStompSyncAndHomeSteps) {
+  Rig rig;
+  const milabot_v1_Pose start = standard_start();
+  const master::JointVector q0 = stance(vec(0, 0, 0), 0.0f, vec(2, 0, 0), master::kPi, true);
+  ASSERT_EQ(rig.submit(3,
+                       {carrier_step(1, true, 2), carrier_step(2, false, 2), release_step(3, B),
+                        stomp_step(4, B), grip_step(5, B), sync_step(6, 42), home_step(7)},
+                       true, &start),
+            milabot_v1_ErrorCode_ERROR_NONE);
+  // The carrier opens (the block drops in), then closes again; joints do not move.
+  bool carrier_opened = false;
+  float stomp_lowest = 1.0f;
+  for (int i = 0; i < 3000 && rig.interpreter_.state() != State::kWaitSync; ++i) {
+    rig.tick();
+    carrier_opened |= rig.carriers_[1].state() == bus::GripperState::kOpen;
+    stomp_lowest = fminf(stomp_lowest, rig.joints_[1].target());
+  }
+  ASSERT_EQ(rig.interpreter_.state(), State::kWaitSync);
+  EXPECT_TRUE(carrier_opened);
+  EXPECT_TRUE(rig.carriers_[1].physically_closed());
+  EXPECT_EQ(rig.done_ids(), (std::vector<uint32_t>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(rig.count_events(milabot_v1_StepEventKind_STEP_WAITING_SYNC), 1);
+  expect_joints_at(rig, q0);  // the stomp pressed and came back
+  // A release for another token does not free it; the right one does.
+  const char* detail;
+  rig.interpreter_.command(milabot_v1_CommandKind_COMMAND_SYNC_RELEASE, 41, &detail);
+  rig.run_ms(200);
+  EXPECT_EQ(rig.interpreter_.state(), State::kWaitSync);
+  rig.interpreter_.command(milabot_v1_CommandKind_COMMAND_SYNC_RELEASE, 42, &detail);
+  ASSERT_TRUE(rig.run_until_idle(20000));
+  EXPECT_EQ(rig.done_ids(), (std::vector<uint32_t>{1, 2, 3, 4, 5, 6, 7}));
+  expect_joints_at(rig, q0);
+}
+
+TEST(Interpreter, RefusesToOpenAFootWhileTheOtherIsNotClosed) {
+  Rig rig;
+  const milabot_v1_Pose start = standard_start();
+  ASSERT_EQ(rig.submit(1, {release_step(1, B), release_step(2, A)}, true, &start),
+            milabot_v1_ErrorCode_ERROR_NONE);
+  EXPECT_FALSE(rig.run_until_idle(20000));
+  EXPECT_EQ(rig.interpreter_.state(), State::kFault);
+  ASSERT_FALSE(rig.events.empty());
+  EXPECT_EQ(rig.events.back().kind, milabot_v1_StepEventKind_STEP_FAILED);
+  EXPECT_EQ(rig.events.back().step_id, 2u);
+  EXPECT_EQ(rig.events.back().reason, milabot_v1_FailReason_FAIL_FOOT_RULE);
+  rig.run_ms(1000);
+  EXPECT_TRUE(rig.feet_[0].physically_closed());
+  EXPECT_TRUE(rig.feet_[1].physically_closed());  // held with both feet closed
+  EXPECT_EQ(rig.feet_[0].opens_accepted(), 0u);
+  EXPECT_EQ(rig.monitor_.violations(), 0u);
+}
+
+TEST(Interpreter, AFootThatSlipsOpenMakesTheOtherCloseAtOnce) {
+  Rig rig;
+  const milabot_v1_Pose start = standard_start();
+  ASSERT_EQ(rig.submit(1, {release_step(1, B)}, false, &start), milabot_v1_ErrorCode_ERROR_NONE);
+  rig.run_ms(2000);
+  ASSERT_EQ(rig.done_ids(), (std::vector<uint32_t>{1}));
+  rig.monitor_.injected_slip = true;
+  rig.feet_[0].slip_open();  // the anchored foot lets go
+  rig.run_ms(50);
+  EXPECT_EQ(rig.interpreter_.state(), State::kFault);
+  EXPECT_EQ(rig.events.back().reason, milabot_v1_FailReason_FAIL_FOOT_RULE);
+  rig.run_ms(500);
+  EXPECT_TRUE(rig.feet_[1].physically_closed());
+}
+
+TEST(Interpreter, RealignsAfterAnInjectedBlockAndCompletes) {
+  Rig rig;
+  const milabot_v1_Pose start = standard_start();
+  ASSERT_EQ(rig.submit(1,
+                       {release_step(1, B),
+                        move_step(2, milabot_v1_MoveKind_MOVE_STEP_FULL, B, vec(4, 0, 0), PX),
+                        grip_step(3, B)},
+                       true, &start),
+            milabot_v1_ErrorCode_ERROR_NONE);
+  // Block the middle joint for a while once the move is under way.
+  int ticks = 0;
+  while (rig.interpreter_.state() != State::kMove && ticks++ < 2000) rig.tick();
+  rig.run_ms(300);
+  rig.joints_[2].set_blocked(true);
+  for (int i = 0; i < 300 && rig.count_events(milabot_v1_StepEventKind_STEP_REALIGNING) == 0; ++i) {
+    rig.tick();
+  }
+  ASSERT_EQ(rig.count_events(milabot_v1_StepEventKind_STEP_REALIGNING), 1);
+  rig.joints_[2].set_blocked(false);
+  ASSERT_TRUE(rig.run_until_idle(60000)) << master::state_name(rig.interpreter_.state());
+  EXPECT_EQ(rig.done_ids(), (std::vector<uint32_t>{1, 2, 3}));
+  expect_joints_at(rig, stance(vec(0, 0, 0), 0.0f, vec(4, 0, 0), master::kPi, true));
+  EXPECT_EQ(rig.monitor_.violations(), 0u);
+}
+
+TEST(Interpreter, RealignmentIsBoundedThenFaultsAndHolds) {
+  Rig rig;
+  const milabot_v1_Pose start = standard_start();
+  ASSERT_EQ(rig.submit(1,
+                       {release_step(1, B),
+                        move_step(2, milabot_v1_MoveKind_MOVE_STEP_FULL, B, vec(4, 0, 0), PX),
+                        grip_step(3, B)},
+                       true, &start),
+            milabot_v1_ErrorCode_ERROR_NONE);
+  int ticks = 0;
+  while (rig.interpreter_.state() != State::kMove && ticks++ < 2000) rig.tick();
+  rig.run_ms(300);
+  rig.joints_[2].set_blocked(true);  // for good
+  EXPECT_FALSE(rig.run_until_idle(120000));
+  EXPECT_EQ(rig.interpreter_.state(), State::kFault);
+  EXPECT_EQ(rig.count_events(milabot_v1_StepEventKind_STEP_REALIGNING), 3);
+  EXPECT_EQ(rig.events.back().kind, milabot_v1_StepEventKind_STEP_FAILED);
+  EXPECT_EQ(rig.events.back().reason, milabot_v1_FailReason_FAIL_TRACKING);
+  EXPECT_EQ(rig.events.back().step_id, 2u);
+  rig.run_ms(1000);
+  EXPECT_TRUE(rig.feet_[1].physically_closed());  // the swing foot is closed too: hold
+  EXPECT_NE(rig.interpreter_.fault_bits() & Interpreter::kFaultTracking, 0u);
+  // A new job is refused until the fault is cleared on purpose.
+  EXPECT_EQ(rig.submit(2, {grip_step(1, A)}, true, &start), milabot_v1_ErrorCode_ERROR_BAD_STATE);
+  const char* detail;
+  EXPECT_EQ(rig.interpreter_.command(milabot_v1_CommandKind_COMMAND_CLEAR_FAULT, 0, &detail),
+            milabot_v1_ErrorCode_ERROR_NONE);
+  EXPECT_EQ(rig.interpreter_.state(), State::kIdle);
+}
+
+TEST(Interpreter, AVanishedOrRebootedModuleFaultsTheJob) {
+  for (int variant = 0; variant < 2; ++variant) {
+    SCOPED_TRACE(variant == 0 ? "vanished" : "rebooted");
+    Rig rig;
+    const milabot_v1_Pose start = standard_start();
+    ASSERT_EQ(rig.submit(1,
+                         {release_step(1, B),
+                          move_step(2, milabot_v1_MoveKind_MOVE_STEP_FULL, B, vec(4, 0, 0), PX),
+                          grip_step(3, B)},
+                         true, &start),
+              milabot_v1_ErrorCode_ERROR_NONE);
+    int ticks = 0;
+    while (rig.interpreter_.state() != State::kMove && ticks++ < 2000) rig.tick();
+    if (variant == 0) {
+      rig.bus_.detach(0x13);
+    } else {
+      rig.bus_.reset(0x13);
+    }
+    EXPECT_FALSE(rig.run_until_idle(5000));
+    EXPECT_EQ(rig.events.back().reason, milabot_v1_FailReason_FAIL_MODULE_LOST);
+    EXPECT_NE(rig.interpreter_.fault_bits() & (1u << 3), 0u);
+  }
+}
+
+TEST(Interpreter, RejectsBadChunksWithoutChangingAnything) {
+  Rig rig;
+  const milabot_v1_Pose start = standard_start();
+  // No start pose on a first chunk; a step without action; ids not increasing.
+  EXPECT_EQ(rig.submit(1, {grip_step(1, A)}, true, nullptr), milabot_v1_ErrorCode_ERROR_BAD_STEP);
+  milabot_v1_Step empty = milabot_v1_Step_init_zero;
+  empty.id = 1;
+  EXPECT_EQ(rig.submit(1, {empty}, true, &start), milabot_v1_ErrorCode_ERROR_BAD_STEP);
+  EXPECT_EQ(rig.submit(1, {grip_step(2, A), grip_step(2, A)}, true, &start),
+            milabot_v1_ErrorCode_ERROR_OUT_OF_ORDER);
+  EXPECT_EQ(rig.interpreter_.state(), State::kIdle);
+  // Joints that do not match the start pose.
+  const milabot_v1_Pose elsewhere = pose(vec(0, 0, 0), vec(4, 0, 0), PX, A);
+  EXPECT_EQ(rig.submit(1, {grip_step(1, A)}, true, &elsewhere),
+            milabot_v1_ErrorCode_ERROR_BAD_STATE);
+  // A good first chunk, then a chunk of another job (busy) and a full window.
+  ASSERT_EQ(rig.submit(1, {grip_step(1, A)}, false, &start), milabot_v1_ErrorCode_ERROR_NONE);
+  EXPECT_EQ(rig.submit(2, {grip_step(2, A)}, false, &start), milabot_v1_ErrorCode_ERROR_BUSY);
+  std::vector<milabot_v1_Step> many;
+  for (uint32_t i = 0; i < 32; ++i) many.push_back(grip_step(10 + i, A));
+  EXPECT_EQ(rig.submit(1, many, false), milabot_v1_ErrorCode_ERROR_NONE);
+  many.clear();
+  for (uint32_t i = 0; i < 32; ++i) many.push_back(grip_step(100 + i, A));
+  EXPECT_EQ(rig.submit(1, many, false), milabot_v1_ErrorCode_ERROR_QUEUE_FULL);
+  EXPECT_EQ(rig.interpreter_.queued_steps(), 33u);
+  EXPECT_EQ(rig.interpreter_.last_queued_step_id(), 41u);
+}
+
+// Random programs (sound and unsound), random gripper timing, lying sensors and bus faults:
+// the physical feet are never both open, and no foot accepts OPEN while the other is not closed.
+TEST(Interpreter, RandomProgramsNeverBreakTheFootRule) {
+  std::mt19937 rng(20240607);
+  auto rnd = [&rng]() { return static_cast<uint32_t>(rng()); };
+  int faulted = 0, completed = 0;
+  for (int program = 0; program < 40; ++program) {
+    Rig rig;
+    for (auto& f : rig.feet_) f.travel_ms = 100 + rnd() % 500;
+    if (rnd() % 4 == 0) rig.bus_.set_random_faults(0.02, rnd() | 1u);
+    const milabot_v1_Pose start = standard_start();
+    std::vector<milabot_v1_Step> steps;
+    // Track where B is so that moves are sometimes reachable, sometimes not.
+    int bx = 2;
+    for (uint32_t id = 1; id <= 10; ++id) {
+      const milabot_v1_Foot f = rnd() % 2 ? A : B;
+      switch (rnd() % 5) {
+        case 0: steps.push_back(release_step(id, f)); break;
+        case 1: steps.push_back(grip_step(id, f)); break;
+        case 2: {
+          const int nx = 2 + static_cast<int>(rnd() % 4);  // 2..5 (5: out of reach)
+          steps.push_back(move_step(id, milabot_v1_MoveKind_MOVE_STEP_HALF, B, vec(nx, 0, 0), PX));
+          bx = nx;
+          break;
+        }
+        case 3: steps.push_back(carrier_step(id, rnd() % 2, 1 + rnd() % 3)); break;
+        default:
+          steps.push_back(release_step(id, B));
+          break;
+      }
+    }
+    (void)bx;
+    ASSERT_EQ(rig.submit(static_cast<uint32_t>(program + 1), steps, true, &start),
+              milabot_v1_ErrorCode_ERROR_NONE);
+    // Misreports: a foot claims CLOSED while it is still closing, or jams.
+    const uint32_t trick = rnd() % 4;
+    for (int t = 0; t < 4000; ++t) {
+      if (trick == 1 && t == 150) rig.feet_[0].set_misreport(true, bus::GripperState::kClosing);
+      if (trick == 2 && t == 100) rig.feet_[1].set_jam(true);
+      if (trick == 3 && t % 97 == 0) rig.bus_.nack(0x20, 2);
+      rig.tick();
+      if (rig.interpreter_.state() == State::kIdle || rig.interpreter_.state() == State::kFault) {
+        break;
+      }
+    }
+    rig.run_ms(200);
+    if (rig.interpreter_.state() == State::kFault) ++faulted;
+    if (rig.interpreter_.state() == State::kIdle) ++completed;
+    ASSERT_EQ(rig.monitor_.violations(), 0u) << "program " << program;
+    EXPECT_FALSE(!rig.feet_[0].physically_closed() && !rig.feet_[1].physically_closed());
+  }
+  // The programs really exercised both outcomes.
+  EXPECT_GT(faulted, 5);
+  EXPECT_GT(completed, 0);
+}
+
+}  // namespace
+}  // namespace test
+}  // namespace milabot
