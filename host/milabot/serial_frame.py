@@ -35,14 +35,24 @@ def cobs_max_encoded(n: int) -> int:
 MAX_FRAME = cobs_max_encoded(MAX_PAYLOAD + CRC_SIZE) + 1  # delimiter included: 4116
 
 
-def crc16_ccitt(data: bytes, init: int = 0xFFFF) -> int:
-    """CRC-16/CCITT-FALSE: poly 0x1021, init 0xFFFF, no reflection, xorout 0 (check 0x29B1)."""
-    crc = init
-    for byte in data:
-        crc ^= byte << 8
+def _crc_table() -> tuple[int, ...]:
+    table = []
+    for byte in range(256):
+        crc = byte << 8
         for _ in range(8):
             crc = ((crc << 1) ^ 0x1021) if crc & 0x8000 else (crc << 1)
-        crc &= 0xFFFF
+        table.append(crc & 0xFFFF)
+    return tuple(table)
+
+
+_CRC_TABLE = _crc_table()
+
+
+def crc16_ccitt(data: bytes, init: int = 0xFFFF) -> int:
+    """CRC-16/CCITT-FALSE: poly 0x1021, init 0xFFFF, no reflection, xorout 0 (check 0x29B1)."""
+    crc, table = init, _CRC_TABLE
+    for byte in data:
+        crc = ((crc << 8) & 0xFFFF) ^ table[(crc >> 8) ^ byte]
     return crc
 
 
@@ -57,21 +67,19 @@ class FrameError(MilabotError):
 def cobs_encode(data: bytes) -> bytes:
     """COBS without the delimiter. A 254-byte run closes its block; a new block opens only when
     more bytes follow (so no spare 0x01 at the end), exactly as the C++ encoder does."""
-    out = bytearray([0])
-    code_at, code = 0, 1
-    for index, byte in enumerate(data):
-        if byte == 0:
-            out[code_at] = code
-            code_at, code = len(out), 1
-            out.append(0)
-            continue
-        out.append(byte)
-        code += 1
-        if code == 0xFF and index + 1 < len(data):
-            out[code_at] = code
-            code_at, code = len(out), 1
-            out.append(0)
-    out[code_at] = code
+    out = bytearray()
+    segments = bytes(data).split(b"\x00")
+    last = len(segments) - 1
+    for index, segment in enumerate(segments):
+        full = len(segment) - len(segment) % 254
+        for begin in range(0, full, 254):
+            out.append(0xFF)
+            out += segment[begin : begin + 254]
+        # The rest of the segment ends in its implied zero, unless this is the end of the data
+        # and the segment ended exactly on a full block.
+        if index < last or full < len(segment) or not segment:
+            out.append(len(segment) - full + 1)
+            out += segment[full:]
     return bytes(out)
 
 
@@ -139,75 +147,89 @@ class DecoderStats:
 
 
 class FrameDecoder:
-    """Streaming decoder: the same state machine as the C++ FrameDecoder, a byte at a time.
+    """Streaming decoder with the events of the C++ FrameDecoder, fed any number of bytes at once.
 
-    States: code (next byte is a COBS code byte), data (inside a block), discard (overrun, dropping
-    bytes up to the delimiter); every 0x00 ends the frame and returns to code.
+    It keeps the COBS bytes of the frame in progress and decodes them when the delimiter comes,
+    in the same order the C++ decoder appends bytes, so both report the same event for every
+    stream: overrun as soon as the decoded bytes would pass the buffer (even if the frame is also
+    broken), then malformed (the last block is cut short, or fewer bytes than a CRC), then the CRC.
+    A frame whose COBS bytes alone already prove an overrun stops being buffered (discard state).
     """
 
     def __init__(self, max_payload: int = MAX_PAYLOAD):
         self.capacity = max_payload + CRC_SIZE
+        # COBS bytes beyond this always decode to more than `capacity` bytes (each 255 of them
+        # hold at least 254 data bytes), so the frame is an overrun whatever follows.
+        self._raw_limit = self.capacity + self.capacity // 254 + 8
         self.stats = DecoderStats()
         self.reset()
 
     def reset(self) -> None:
-        self._buffer = bytearray()
-        self._state = "code"
-        self._code = 0
-        self._remaining = 0
-        self._pending_zero = False
-        self._started = False
-
-    def _append(self, byte: int) -> bool:
-        if len(self._buffer) >= self.capacity:
-            self._state = "discard"
-            return False
-        self._buffer.append(byte)
-        return True
+        """Drops any partial frame (the stats are kept)."""
+        self._raw = bytearray()
+        self._discard = False
 
     def feed_byte(self, byte: int) -> tuple[str, bytes] | None:
-        if byte == DELIMITER:
-            return self._end_of_frame()
-        self._started = True
-        if self._state == "discard":
-            return None
-        if self._state == "code":
-            if self._pending_zero and not self._append(0):
-                return None
-            self._code, self._remaining = byte, byte - 1
-            self._pending_zero = self._remaining == 0
-            self._state = "code" if self._remaining == 0 else "data"
-            return None
-        if not self._append(byte):
-            return None
-        self._remaining -= 1
-        if self._remaining == 0:
-            self._pending_zero = self._code != 0xFF
-            self._state = "code"
-        return None
+        events = self.feed(bytes((byte,)))
+        return events[0] if events else None
 
     def feed(self, data: bytes) -> list[tuple[str, bytes]]:
         events = []
-        for byte in bytes(data):
-            event = self.feed_byte(byte)
+        parts = bytes(data).split(b"\x00")
+        for index, part in enumerate(parts):
+            if not self._discard:
+                self._raw += part
+                if len(self._raw) > self._raw_limit:
+                    self._discard = True
+                    self._raw = bytearray()
+            if index == len(parts) - 1:
+                break  # no delimiter after this part (yet)
+            event = self._end_of_frame()
             if event is not None:
                 events.append(event)
         return events
 
     def _end_of_frame(self) -> tuple[str, bytes] | None:
-        state, started, raw = self._state, self._started, bytes(self._buffer)
+        raw, discard = bytes(self._raw), self._discard
         self.reset()
-        if not started:
-            return None
-        if state == "discard":
+        if discard:
             self.stats.overruns += 1
             return (OVERRUN, b"")
-        if state == "data" or len(raw) < CRC_SIZE:
-            self.stats.malformed += 1
-            return (MALFORMED, b"")
-        payload = raw[:-CRC_SIZE]
-        if crc16_ccitt(payload) != (raw[-2] | (raw[-1] << 8)):
+        if not raw:
+            return None  # an empty frame: a flush, not an error
+        kind, decoded = self._decode(raw)
+        if kind == FRAME:
+            payload = decoded[:-CRC_SIZE]
+            if crc16_ccitt(payload) != (decoded[-2] | (decoded[-1] << 8)):
+                kind = CRC_ERROR
+        if kind == FRAME:
+            self.stats.frames += 1
+            return (FRAME, payload)
+        if kind == OVERRUN:
+            self.stats.overruns += 1
+        elif kind == CRC_ERROR:
             self.stats.crc_errors += 1
-            return (CRC_ERROR, b"")
-        self.stats.frames += 1
-        return (FRAME, payload)
+        else:
+            self.stats.malformed += 1
+        return (kind, b"")
+
+    def _decode(self, raw: bytes) -> tuple[str, bytes]:
+        out = bytearray()
+        i, n = 0, len(raw)
+        while i < n:
+            code = raw[i]
+            i += 1
+            block = raw[i : i + code - 1]
+            i += len(block)
+            out += block
+            if len(out) > self.capacity:
+                return OVERRUN, b""
+            if len(block) < code - 1:
+                return MALFORMED, b""  # the last code byte points past the delimiter
+            if code != 0xFF and i < n:
+                out.append(0)
+                if len(out) > self.capacity:
+                    return OVERRUN, b""
+        if len(out) < CRC_SIZE:
+            return MALFORMED, b""
+        return FRAME, bytes(out)

@@ -96,3 +96,115 @@ def test_random_noise_never_loses_the_next_frame():
         good = bytes(rng.randrange(256) for _ in range(rng.randrange(1, 64)))
         events = decoder.feed(noise + b"\x00" + S.encode_frame(good))
         assert events[-1] == (S.FRAME, good)
+
+
+# --- the byte-at-a-time state machine of frame.cpp, transcribed, as the reference ---------------
+def reference_encode(data: bytes) -> bytes:
+    out, code_at, code = bytearray([0]), 0, 1
+    for index, byte in enumerate(data):
+        if byte == 0:
+            out[code_at], code_at, code = code, len(out), 1
+            out.append(0)
+            continue
+        out.append(byte)
+        code += 1
+        if code == 0xFF and index + 1 < len(data):
+            out[code_at], code_at, code = code, len(out), 1
+            out.append(0)
+    out[code_at] = code
+    return bytes(out)
+
+
+class ReferenceDecoder:
+    def __init__(self, max_payload):
+        self.capacity = max_payload + S.CRC_SIZE
+        self.buf, self.state, self.code, self.left, self.zero, self.started = (
+            bytearray(),
+            "code",
+            0,
+            0,
+            False,
+            False,
+        )
+
+    def _append(self, byte):
+        if len(self.buf) >= self.capacity:
+            self.state = "discard"
+            return False
+        self.buf.append(byte)
+        return True
+
+    def feed(self, data):
+        events = []
+        for byte in data:
+            if byte == 0:
+                state, started, raw = self.state, self.started, bytes(self.buf)
+                self.__init__(self.capacity - S.CRC_SIZE)
+                if not started:
+                    continue
+                if state == "discard":
+                    events.append((S.OVERRUN, b""))
+                elif state == "data" or len(raw) < 2:
+                    events.append((S.MALFORMED, b""))
+                elif S.crc16_ccitt(raw[:-2]) != raw[-2] | raw[-1] << 8:
+                    events.append((S.CRC_ERROR, b""))
+                else:
+                    events.append((S.FRAME, raw[:-2]))
+                continue
+            self.started = True
+            if self.state == "discard":
+                continue
+            if self.state == "code":
+                if self.zero and not self._append(0):
+                    continue
+                self.code, self.left = byte, byte - 1
+                self.zero = self.left == 0
+                self.state = "code" if self.left == 0 else "data"
+                continue
+            if not self._append(byte):
+                continue
+            self.left -= 1
+            if self.left == 0:
+                self.zero, self.state = self.code != 0xFF, "code"
+        return events
+
+
+def test_encoder_matches_the_reference_state_machine():
+    rng = random.Random(254)
+    for _ in range(500):
+        n = rng.choice([0, 1, 253, 254, 255, 507, 508, 509, rng.randrange(0, 1000)])
+        zero_rate = rng.choice([0.0, 0.01, 0.3, 1.0])
+        data = bytes(0 if rng.random() < zero_rate else rng.randrange(1, 256) for _ in range(n))
+        assert S.cobs_encode(data) == reference_encode(data)
+
+
+def test_decoder_matches_the_reference_state_machine_on_random_streams():
+    rng = random.Random(2026)
+    seen = set()
+    for _ in range(300):
+        max_payload = rng.choice([0, 1, 5, 40, 300])
+        pieces = []
+        for _ in range(rng.randrange(1, 8)):
+            payload = bytes(
+                rng.randrange(256) if rng.random() < 0.8 else 0 for _ in range(rng.randrange(0, 400))
+            )
+            if rng.random() < 0.7:
+                frame = bytearray(S.encode_frame(payload))
+            else:  # a CRC that is most likely wrong
+                frame = bytearray(S.cobs_encode(payload + bytes((rng.randrange(256), 0))) + b"\x00")
+            if rng.random() < 0.3 and len(frame) > 2:
+                frame[rng.randrange(len(frame) - 1)] = rng.randrange(256)
+            if rng.random() < 0.2:
+                frame = frame[: rng.randrange(len(frame))]
+            pieces.append(bytes(frame))
+        stream = b"".join(pieces)
+        want = ReferenceDecoder(max_payload).feed(stream)
+        decoder = S.FrameDecoder(max_payload)
+        got, pos = [], 0
+        while pos < len(stream):  # in random-sized reads, as a serial port delivers them
+            size = rng.randrange(1, 300)
+            got += decoder.feed(stream[pos : pos + size])
+            pos += size
+        assert got == want
+        seen |= {kind for kind, _ in want}
+    assert seen == set(S.EVENTS)
