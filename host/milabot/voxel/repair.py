@@ -43,7 +43,7 @@ def _edges(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     directed = np.stack([faces, np.roll(faces, -1, axis=1)], axis=2).reshape(-1, 2)
     sign = np.where(directed[:, 0] < directed[:, 1], 1, -1)
     key = np.sort(directed, axis=1)
-    _, edge_id = np.unique(key, axis=0, return_inverse=True)
+    _, edge_id = np.unique(key[:, 0] * (int(key.max(initial=0)) + 1) + key[:, 1], return_inverse=True)
     edge_id = edge_id.reshape(-1)
     n_edges = int(edge_id.max()) + 1 if len(edge_id) else 0
     return edge_id.reshape(-1, 3), sign.reshape(-1, 3), np.asarray(n_edges)
@@ -61,12 +61,30 @@ def _signed_volumes(v: np.ndarray, f: np.ndarray, label: np.ndarray, n: int) -> 
     return np.bincount(label, weights=six, minlength=n) / 6.0
 
 
+def _row_keys(rows: np.ndarray, n: int) -> np.ndarray:
+    """One int64 per row of small non-negative ints (< max(n, 2)), or a void view when too big."""
+    base = max(int(n), 2)
+    if base ** rows.shape[1] < 2**62:
+        key = np.zeros(len(rows), dtype=np.int64)
+        for c in range(rows.shape[1]):
+            key = key * base + rows[:, c]
+        return key
+    rows = np.ascontiguousarray(rows, dtype=np.int64)
+    return rows.view(np.dtype((np.void, 8 * rows.shape[1]))).ravel()
+
+
 def clean(vertices: np.ndarray, faces: np.ndarray) -> Cleaned:
     repairs: list[str] = []
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
 
-    uv, inverse = np.unique(v, axis=0, return_inverse=True)
+    order = np.lexsort((v[:, 2], v[:, 1], v[:, 0]))
+    sv = v[order]
+    new = np.ones(len(sv), dtype=bool)
+    new[1:] = np.any(sv[1:] != sv[:-1], axis=1)
+    uv = sv[new]
+    inverse = np.empty(len(v), dtype=np.int64)
+    inverse[order] = np.cumsum(new) - 1
     if len(uv) < len(v):
         f = inverse.reshape(-1)[f]
         v = uv
@@ -87,7 +105,9 @@ def clean(vertices: np.ndarray, faces: np.ndarray) -> Cleaned:
     lead = np.take_along_axis(f, np.stack([rot, (rot + 1) % 3], axis=1), axis=1)
     parity = (lead[:, 1] == key[:, 1]).astype(np.int64)  # 1: same cyclic order as sorted
     _, first, group = np.unique(
-        np.concatenate([key, parity[:, None]], axis=1), axis=0, return_index=True, return_inverse=True
+        _row_keys(np.concatenate([key, parity[:, None]], axis=1), len(v)),
+        return_index=True,
+        return_inverse=True,
     )
     group = group.reshape(-1)
     keep = np.zeros(len(f), dtype=bool)
@@ -95,7 +115,7 @@ def clean(vertices: np.ndarray, faces: np.ndarray) -> Cleaned:
     if (~keep).any():
         repairs.append(f"dropped {int((~keep).sum())} duplicate faces with the same winding")
         f, key, parity = f[keep], key[keep], parity[keep]
-    _, tri_group, tri_count = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    _, tri_group, tri_count = np.unique(_row_keys(key, len(v)), return_inverse=True, return_counts=True)
     tri_group = tri_group.reshape(-1)
     paired = tri_count[tri_group] > 1  # an opposite-winding pair (exactly two faces now)
     if paired.any():
