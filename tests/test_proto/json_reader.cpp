@@ -183,9 +183,12 @@ std::string read_file(const std::string& path) {
 }
 
 std::string vectors_dir() {
-  const char* root = std::getenv("MILABOT_SOURCE_DIR");
-  if (root == nullptr) throw std::runtime_error("MILABOT_SOURCE_DIR is not set (run the tests with ctest)");
-  return std::string(root) + "/protocol/vectors";
+  if (const char* root = std::getenv("MILABOT_SOURCE_DIR")) return std::string(root) + "/protocol/vectors";
+  // Without CTest (e.g. `pio test -e native`): the repository root is two folders above this file.
+  std::string here(__FILE__);
+  const size_t cut = here.rfind("/tests/test_proto/");
+  if (cut == std::string::npos) throw std::runtime_error("MILABOT_SOURCE_DIR is not set (run the tests with ctest)");
+  return here.substr(0, cut) + "/protocol/vectors";
 }
 
 }  // namespace milabot_test

@@ -43,7 +43,7 @@ std::vector<uint8_t> base64_decode(const std::string& text);
 // The whole file as bytes; throws when it cannot be read.
 std::string read_file(const std::string& path);
 
-// $MILABOT_SOURCE_DIR/protocol/vectors (the tests get the variable from CTest).
+// $MILABOT_SOURCE_DIR/protocol/vectors (CTest sets it), else found from this file's path.
 std::string vectors_dir();
 
 }  // namespace milabot_test
