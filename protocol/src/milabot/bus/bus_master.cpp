@@ -142,7 +142,9 @@ bool BusMaster::read_step(Transfer& t) {
   if (decoded != Status::kOk) {
     ++stats_.bad_responses;
     t.result = Status::kBadResponse;
-    if (last_read) t.phase = kNeedWrite;
+    // A damaged frame whose first byte is not our seq is most likely a stale answer (longer than
+    // the one expected, so short here): reading it again would not help, writing again does.
+    if (last_read || (got >= 1 && frame[0] != t.request.seq)) t.phase = kNeedWrite;
     return false;
   }
   if (r.seq != t.request.seq) {
