@@ -3,6 +3,7 @@
 #ifndef MILABOT_TESTS_MASTER_RIG_H
 #define MILABOT_TESTS_MASTER_RIG_H
 
+#include <math.h>
 #include <pb_decode.h>
 #include <pb_encode.h>
 #include <string.h>
