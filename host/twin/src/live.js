@@ -27,7 +27,7 @@ export class LiveMode {
     relay.on('robot', (m) => { this.state(m.id).connected = m.connected; this.state(m.id).error = m.error; this.table(); });
     relay.on('hello', (m) => { for (const r of m.robots ?? []) if (r.id) Object.assign(this.state(r.id), r); this.table(); });
     relay.on('sync_released', (m) => this.log(`sync ${m.token} released for ${m.robots.join(', ')}`, 'sync'));
-    relay.on('started', (m) => this.log(`job started: ${Object.entries(m.jobs).map(([r, j]) => `${r} job ${j}`).join(', ')}`, 'start'));
+    relay.on('started', (m) => this.newJob(m.jobs) || this.log(`job started: ${Object.entries(m.jobs).map(([r, j]) => `${r} job ${j}`).join(', ')}`, 'start'));
     els.start.addEventListener('click', () => relay.send({ type: 'start' }));
     const cmd = (kind) => () => relay.send({ type: 'command', robot: '*', kind });
     els.pause.addEventListener('click', cmd('pause'));
@@ -42,10 +42,15 @@ export class LiveMode {
   }
 
   reset() {
-    for (const s of this.robots.values()) { s.lastDone = 0; s.stepId = 0; s.deviation = 0; }
+    for (const s of this.robots.values()) { s.lastDone = 0; s.stepId = 0; s.deviation = 0; s.realignDeviation = 0; }
     this.clearMarkers();
     this.events = [];
     this.els.events.innerHTML = '';
+  }
+
+  newJob(jobs) {
+    for (const [id, job] of Object.entries(jobs)) Object.assign(this.state(id), { job, lastDone: 0, stepId: 0, realignDeviation: 0 });
+    this.clearMarkers();
   }
 
   clearMarkers() {
@@ -101,8 +106,11 @@ export class LiveMode {
     s.connected = true;
     s.frames++;
     s.mode = (t.mode ?? 'ROBOT_BOOT').replace('ROBOT_', '').toLowerCase();
-    s.stepId = t.stepId ?? 0;
-    s.lastDone = Math.max(s.lastDone, t.lastDoneStepId ?? 0);
+    // progress counts only for the job this page started (a robot reports its last job's until then)
+    if (!s.job || (t.jobId ?? 0) === s.job) {
+      s.stepId = t.stepId ?? 0;
+      s.lastDone = Math.max(s.lastDone, t.lastDoneStepId ?? 0);
+    }
     if (this.active) this.redraw();
     this.table();
   }
@@ -144,6 +152,8 @@ export class LiveMode {
     for (const [id, s] of this.robots) {
       const rv = this.world.robotViews.get(id), ghost = this.ghosts.get(id);
       if (!rv || !ghost || !s.telemetry) continue;
+      // the swing foot counts once it is down: between moves, and while the robot realigns
+      // during a move only the anchored foot has a place to be; between moves both have
       const moving = s.stepId && this.planned(id, s)?.seg?.kind === 'move';
       const anchored = rv.group.userData.anchored;
       const feet = moving ? [anchored] : ['A', 'B'];
@@ -166,6 +176,15 @@ export class LiveMode {
     }
   }
 
+  // How far the swing foot, as last reported, is from where the plan expects it to land (mm).
+  swingError(id) {
+    const rv = this.world.robotViews.get(id), ghost = this.ghosts.get(id);
+    if (!rv || !ghost) return 0;
+    const f = rv.group.userData.anchored === 'A' ? 'B' : 'A';
+    const a = rv.soles[f], b = ghost.soles[f];
+    return Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+  }
+
   stepEvent(id, e) {
     const s = this.state(id);
     const plan = this.world.plan;
@@ -182,12 +201,16 @@ export class LiveMode {
       case 'STEP_DONE':
         s.lastDone = Math.max(s.lastDone, stepId);
         if (s.stepId === stepId) s.stepId = 0;
+        s.realigning = false;
         break;
       case 'STEP_STARTED':
         s.stepId = stepId;
+        s.realigning = false;
         break;
       case 'STEP_REALIGNING':
-        this.log(`${id}: realigning ${what} (attempt ${e.attempt ?? 0})`, 'realign');
+        s.realigning = true;
+        s.realignDeviation = this.swingError(id);
+        this.log(`${id}: realigning ${what} (attempt ${e.attempt ?? 0}), ${s.realignDeviation.toFixed(0)} mm off`, 'realign');
         this.marker('realign', where(), `${id}/${stepId}`);
         break;
       case 'STEP_FAILED':

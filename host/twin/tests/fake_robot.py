@@ -231,7 +231,7 @@ class FakeRobot:
     async def stream(self):
         while True:
             await asyncio.sleep(1.0 / self.rate)
-            if not self.swinging:  # a swing streams its own frames
+            if not self.swinging or not self.paused.is_set():  # a running swing streams its own frames
                 await self.telemetry()
 
     async def session(self, ws):
@@ -267,6 +267,9 @@ class FakeRobot:
                         self.theta[m.FOOT_A] = math.atan2(pb[1] - pa[1], pb[0] - pa[0])
                         self.theta[m.FOOT_B] = wrap(self.theta[m.FOOT_A] + math.pi)
                         self.settle_joints()
+                    if job.job_id != self.job:
+                        self.last_done = 0
+                        self.sync_released.clear()
                     self.job = job.job_id
                     self.steps.extend(job.steps)
                     if job.last_chunk:
