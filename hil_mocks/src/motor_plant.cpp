@@ -63,7 +63,7 @@ MotorPlant::MotorPlant(const MotorPlantParams& params) : p_(params) {}
 
 void MotorPlant::set_output_angle(double rad) {
   theta_o_ = rad;
-  theta_m_ = rad * p_.gear_ratio / p_.gear_sign;
+  theta_m_ = (rad - slip_) * p_.gear_ratio / p_.gear_sign;
   w_o_ = w_m_ = 0.0;
   have_prev_sensor_ = false;
   blocked_at_ = rad;
@@ -176,7 +176,7 @@ void MotorPlant::step(double h) {
   }
 
   // Gear with backlash between the rotor (through the ratio) and the output.
-  const double deflection = p_.gear_sign * theta_m_ / p_.gear_ratio - theta_o_;
+  const double deflection = p_.gear_sign * theta_m_ / p_.gear_ratio + slip_ - theta_o_;
   const double half = 0.5 * p_.backlash;
   double tg = 0.0;
   if (deflection > half || deflection < -half) {

@@ -97,7 +97,11 @@ class MotorPlant final : public hal::MotorDriver {
   void inject_status(uint16_t bits, bool persistent = false);
   void fail_alignment(bool fail) { fail_align_ = fail; }
   // Makes the output slip by `rad` relative to the rotor (teeth skipped, set screw loose).
-  void slip_output(double rad) { theta_o_ += rad; }
+  void slip_output(double rad) {
+    theta_o_ += rad;
+    slip_ += rad;
+    blocked_at_ = theta_o_;
+  }
   uint32_t align_calls() const { return align_calls_; }
   uint32_t enable_calls() const { return enable_calls_; }
 
@@ -124,6 +128,7 @@ class MotorPlant final : public hal::MotorDriver {
   bool blocked_ = false, fail_align_ = false;
   double blocked_at_ = 0.0;
   double external_ = 0.0;
+  double slip_ = 0.0;  // accumulated slip: output ahead of rotor/ratio by this much
   uint32_t align_calls_ = 0, enable_calls_ = 0;
 };
 

@@ -203,12 +203,12 @@ void JointController::hold_here() {
   ref_velocity_ = 0.0f;
   integral_ = 0.0f;
   move_start_us_ = clock_.micros();
-  tracking_since_ = 0;
+  tracking_active_ = false;
 }
 
 void JointController::enter(State next) {
   state_ = next;
-  tracking_since_ = 0;
+  tracking_active_ = false;
 }
 
 void JointController::feed_watchdog() { last_bus_us_ = clock_.micros(); }
@@ -276,28 +276,52 @@ void JointController::check_protections(uint32_t now) {
                         state_ == State::kFault);
   uint32_t f = 0;
   if (powered) {
-    if (fabsf(reference_ - position_) > params_.tracking_limit) {
-      if (tracking_since_ == 0) tracking_since_ = now | 1u;
+    const float tracking = fabsf(reference_ - position_);
+    if (tracking > params_.tracking_limit) {
+      if (!tracking_active_) {
+        tracking_active_ = true;
+        tracking_since_ = now;
+      }
       if (hal::elapsed_us(now, tracking_since_) >= 1000u * params_.tracking_ms) {
         f |= kFaultTracking;
       }
     } else {
-      tracking_since_ = 0;
+      tracking_active_ = false;
+    }
+    // A hold that makes things worse (commutation wrong, runaway) is worse than limp.
+    if (state_ == State::kFault && tracking > 2.0f * params_.tracking_limit) {
+      f |= kFaultTracking;
+      if (motor_enabled_) {
+        driver_.disable();
+        motor_enabled_ = false;
+        motor_command_ = 0.0f;
+      }
     }
     if (position_ < params_.position_min - params_.limit_margin ||
         position_ > params_.position_max + params_.limit_margin) {
       f |= kFaultPositionLimit;
     }
     if (fabsf(current_) > params_.overcurrent_factor * params_.current_limit) {
-      if (overcurrent_since_ == 0) overcurrent_since_ = now | 1u;
+      if (!overcurrent_active_) {
+        overcurrent_active_ = true;
+        overcurrent_since_ = now;
+      }
       if (hal::elapsed_us(now, overcurrent_since_) >= 1000u * params_.overcurrent_ms) {
         f |= kFaultOverCurrent;
       }
     } else {
-      overcurrent_since_ = 0;
+      overcurrent_active_ = false;
     }
   }
   if (calibrated_ && fabsf(gear_error_) > params_.slip_limit) f |= kFaultSlip;
+  // Motor and output still parting after a slip fault: commutation is wrong (a stored
+  // direction that does not match the motor) and every hold attempt drives it further.
+  if ((faults_ & kFaultSlip) && fabsf(gear_error_) > 2.0f * params_.slip_limit &&
+      motor_enabled_) {
+    driver_.disable();
+    motor_enabled_ = false;
+    motor_command_ = 0.0f;
+  }
   // Only a new fault changes anything (a latched one keeps holding as it is).
   if (f & ~faults_) latch(f);
 
@@ -507,7 +531,7 @@ Result JointController::command(Command command) {
       faults_ = 0;
       first_fault_code_ = 0;
       out_bad_reads_ = mot_bad_reads_ = 0;
-      overcurrent_since_ = 0;
+      overcurrent_active_ = false;
       driver_.clear_faults();
       warnings_ = static_cast<uint16_t>(warnings_ & ~kWarnEncoderGlitch);
       resync_gear();
@@ -559,14 +583,35 @@ Result JointController::move_to(float position, float duration_s) {
   if (r != PlanResult::kOk) return Result::kBadValue;
   profile_ = next;
   move_start_us_ = now;
+  if (profile_.duration() > 0.0f) warnings_ = static_cast<uint16_t>(warnings_ | kWarnMoving);
   return Result::kOk;
 }
 
+bool JointController::valid_motion_limits(float velocity, float accel) {
+  return finite(velocity) && finite(accel) && velocity > 0.0f && velocity <= 20.0f &&
+         accel > 0.0f && accel <= 500.0f;
+}
+
+bool JointController::valid_soft_limits(float position_min, float position_max) {
+  // The output encoder is absolute over one turn only: limits stay inside (-pi, pi).
+  return finite(position_min) && finite(position_max) && position_min < position_max &&
+         position_min >= -3.1f && position_max <= 3.1f;
+}
+
+bool JointController::valid_gains(float kp, float ki, float kd) {
+  return finite(kp) && finite(ki) && finite(kd) && kp >= 0.0f && kp <= 500.0f && ki >= 0.0f &&
+         ki <= 5000.0f && kd >= 0.0f && kd <= 10.0f;
+}
+
+bool JointController::valid_drive_limits(float voltage, float current) {
+  return finite(voltage) && finite(current) && voltage > 0.0f && voltage <= 14.0f &&
+         current > 0.0f && current <= 5.0f;
+}
+
+bool JointController::valid_bound(float rad) { return finite(rad) && rad > 0.0f && rad <= 1.0f; }
+
 Result JointController::set_motion_limits(float velocity, float accel) {
-  if (!finite(velocity) || !finite(accel) || !(velocity > 0.0f) || velocity > 20.0f ||
-      !(accel > 0.0f) || accel > 500.0f) {
-    return Result::kBadValue;
-  }
+  if (!valid_motion_limits(velocity, accel)) return Result::kBadValue;
   params_.velocity_limit = velocity;
   params_.accel_limit = accel;
   driver_.set_limits(params_.voltage_limit, params_.current_limit,
@@ -575,37 +620,22 @@ Result JointController::set_motion_limits(float velocity, float accel) {
 }
 
 Result JointController::set_soft_limits(float position_min, float position_max) {
-  if (!finite(position_min) || !finite(position_max) || !(position_min < position_max) ||
-      position_min < -3.1f || position_max > 3.1f) {
-    return Result::kBadValue;  // the output encoder is absolute over one turn only
-  }
+  if (!valid_soft_limits(position_min, position_max)) return Result::kBadValue;
   params_.position_min = position_min;
   params_.position_max = position_max;
   return Result::kOk;
 }
 
 Result JointController::set_gains(float kp, float ki, float kd) {
-  if (!finite(kp) || !finite(ki) || !finite(kd) || kp < 0.0f || kp > 500.0f || ki < 0.0f ||
-      ki > 5000.0f || kd < 0.0f || kd > 10.0f) {
-    return Result::kBadValue;
-  }
+  if (!valid_gains(kp, ki, kd)) return Result::kBadValue;
   params_.kp = kp;
   params_.ki = ki;
   params_.kd = kd;
   return Result::kOk;
 }
 
-Result JointController::set_slip_limit(float rad) {
-  if (!finite(rad) || !(rad > 0.0f) || rad > 1.0f) return Result::kBadValue;
-  params_.slip_limit = rad;
-  return Result::kOk;
-}
-
 Result JointController::set_drive_limits(float voltage, float current) {
-  if (!finite(voltage) || !finite(current) || !(voltage > 0.0f) || voltage > 14.0f ||
-      !(current > 0.0f) || current > 5.0f) {
-    return Result::kBadValue;
-  }
+  if (!valid_drive_limits(voltage, current)) return Result::kBadValue;
   params_.voltage_limit = voltage;
   params_.current_limit = current;
   driver_.set_limits(voltage, current, 1.5f * params_.velocity_limit * params_.gear_ratio);
@@ -613,8 +643,14 @@ Result JointController::set_drive_limits(float voltage, float current) {
 }
 
 Result JointController::set_tracking_limit(float rad) {
-  if (!finite(rad) || !(rad > 0.0f) || rad > 1.0f) return Result::kBadValue;
+  if (!valid_bound(rad)) return Result::kBadValue;
   params_.tracking_limit = rad;
+  return Result::kOk;
+}
+
+Result JointController::set_slip_limit(float rad) {
+  if (!valid_bound(rad)) return Result::kBadValue;
+  params_.slip_limit = rad;
   return Result::kOk;
 }
 

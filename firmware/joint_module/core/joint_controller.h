@@ -174,6 +174,12 @@ class JointController {
   Result set_tracking_limit(float rad);
   Result set_slip_limit(float rad);
   Result set_watchdog_ms(uint16_t ms);
+  // The ranges the setters accept (pure: the bus validates a whole frame before applying it).
+  static bool valid_motion_limits(float velocity, float accel);
+  static bool valid_soft_limits(float position_min, float position_max);
+  static bool valid_gains(float kp, float ki, float kd);
+  static bool valid_drive_limits(float voltage, float current);
+  static bool valid_bound(float rad);  // tracking and slip bounds
 
   State state() const { return state_; }
   uint32_t faults() const { return faults_; }
@@ -247,9 +253,11 @@ class JointController {
   uint32_t ticks_ = 0;
   uint32_t diag_divider_ = 0;
 
-  // Protection timers (microsecond stamps when the condition started; 0: not active).
+  // Protection timers (microsecond stamps when the condition started).
   uint32_t tracking_since_ = 0;
   uint32_t overcurrent_since_ = 0;
+  bool tracking_active_ = false;
+  bool overcurrent_active_ = false;
   uint32_t last_bus_us_ = 0;
 };
 
