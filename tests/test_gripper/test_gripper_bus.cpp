@@ -317,7 +317,7 @@ TEST(GripperBus, UncalibratedCarrierIsCalibratedOverTheBus) {
   ASSERT_EQ(rig.write(reg::kGripperCommand, {kHold, 0, 0, lo(1800), hi(1800)}).status,
             Status::kOk);
   rig.run(800);
-  ASSERT_EQ(rig.read_u8(reg::kGripperState), static_cast<uint8_t>(State::kHeld));
+  ASSERT_EQ(rig.read_u8(reg::kGripperState), static_cast<uint8_t>(State::kUnknown));
   const uint16_t pot_open = rig.read_u16(reg::kGripperPosition);
   ASSERT_EQ(rig.write(reg::kGripperCommand, {kHold, 0, 0, lo(1200), hi(1200)}).status,
             Status::kOk);

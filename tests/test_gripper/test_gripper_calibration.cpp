@@ -134,7 +134,7 @@ TEST(GripperCalibration, CorruptEepromIsNotTrusted) {
   EXPECT_FALSE(rig.core.calibrated());
   EXPECT_TRUE(rig.core.faults() & gripper::kFaultCalibration);
   rig.run_ms(2000);
-  EXPECT_EQ(rig.core.state(), State::kHeld);  // measured still, but not claimed closed
+  EXPECT_EQ(rig.core.state(), State::kUnknown);  // not claimed open though it is
 }
 
 TEST(GripperCalibration, FailedOrTornSaveIsReportedAndLatched) {
@@ -187,11 +187,10 @@ TEST(GripperCalibration, CalibratingAnOffNominalFoot) {
   EXPECT_EQ(rig.model.pulse_us(), 1900);  // blank EEPROM: nominal closed
 
   ASSERT_EQ(rig.core.hold_us(1100, true), Result::kOk);
-  EXPECT_LT(rig.run_until(State::kHeld, 3000), 1400u);
+  rig.run_ms(1500);
   const uint16_t pot_open = rig.core.pot_filtered();
   ASSERT_EQ(rig.core.hold_us(1900, true), Result::kOk);
-  rig.run_ms(50);
-  EXPECT_LT(rig.run_until(State::kHeld, 3000), 1400u);
+  rig.run_ms(1500);
   const uint16_t pot_closed = rig.core.pot_filtered();
   EXPECT_NEAR(pot_open, 2200 + 36 * 4095.0 / 270.0, 12);
   EXPECT_NEAR(pot_closed, 2200 - 36 * 4095.0 / 270.0, 12);

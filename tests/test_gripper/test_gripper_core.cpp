@@ -218,7 +218,7 @@ TEST(GripperWatchdog, SilenceMidMotionFinishesTheCommandedMotion) {
 TEST(GripperWatchdog, NoFlickerFromAdcNoise) {
   for (Kind kind : {Kind::kFoot, Kind::kCarrier}) {
     Rig rig(kind);
-    rig.boot_at_us(rig.core.calibration().open_us);
+    rig.boot_at_us(gripper::default_calibration(kind).open_us);
     for (int i = 0; i < 10000; ++i) {
       rig.step_ms();
       ASSERT_EQ(rig.core.state(), State::kOpen);
@@ -315,24 +315,20 @@ TEST(GripperFaults, PotentiometerLostWhileRunning) {
   EXPECT_EQ(rig.core.state(), State::kOpen);
 }
 
-TEST(GripperUncalibrated, NeverClaimsOpenOrClosedAndNeverJams) {
+TEST(GripperUncalibrated, ClaimsNothingAndNeverJams) {
   Rig rig(Kind::kCarrier, /*calibrated=*/false);
   rig.boot_at_us(1500);
   EXPECT_FALSE(rig.core.calibrated());
   EXPECT_TRUE(rig.core.faults() & gripper::kFaultCalibration);
   EXPECT_EQ(rig.model.pulse_us(), 1200);  // drives to the nominal closed pulse
-  EXPECT_EQ(rig.core.state(), State::kUnknown);  // nothing measured yet
-  EXPECT_LT(rig.run_until(State::kClosing, 100), 100u);  // the jaw is seen moving
-  rig.run_ms(1000);
-  EXPECT_EQ(rig.core.state(), State::kHeld);  // still: held, but never "closed"
   ASSERT_EQ(rig.core.open(false), Result::kOk);  // a calibration fault does not stop motion
   rig.model.set_jammed(true);
   for (int i = 0; i < 3000; ++i) {
     rig.step_ms();
-    ASSERT_NE(rig.core.state(), State::kOpen);
-    ASSERT_NE(rig.core.state(), State::kJammed);
+    ASSERT_EQ(rig.core.state(), State::kUnknown);  // no trusted readings: nothing claimed
   }
-  EXPECT_EQ(rig.core.state(), State::kHeld);
+  EXPECT_EQ(rig.core.faults(), gripper::kFaultCalibration);  // and no jam
+  EXPECT_EQ(rig.model.pulse_us(), 1800);
   EXPECT_EQ(rig.core.clear_faults(), Result::kOk);
   EXPECT_TRUE(rig.core.faults() & gripper::kFaultCalibration);  // still true: stays
 }

@@ -28,16 +28,6 @@ const Calibration kNominal[2] = {
 
 }  // namespace
 
-void calibration_to_fields(const Calibration& cal, uint16_t out[kCalibrationFields]) {
-  memcpy(out, &cal, sizeof cal);
-}
-
-Calibration calibration_from_fields(const uint16_t in[kCalibrationFields]) {
-  Calibration cal;
-  memcpy(&cal, in, sizeof cal);
-  return cal;
-}
-
 Calibration default_calibration(Kind kind) { return kNominal[kind == Kind::kFoot ? 0 : 1]; }
 
 bool calibration_valid(const Calibration& cal) {
@@ -90,9 +80,8 @@ bool save_calibration(hal::Storage& storage, const Calibration& cal) {
   if (!storage.write(kRecordOffset, record, kRecordSize)) return false;
   // Read back: EEPROM cells wear out and power can drop mid-write; an unverified record is not
   // reported saved (and the CRC makes a torn one invisible at the next boot).
-  uint8_t check[kRecordSize];
-  if (!storage.read(kRecordOffset, check, kRecordSize)) return false;
-  return memcmp(record, check, kRecordSize) == 0;
+  Calibration back;
+  return load_calibration(storage, &back) && memcmp(&back, &cal, sizeof cal) == 0;
 }
 
 }  // namespace gripper

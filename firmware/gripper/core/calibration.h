@@ -11,6 +11,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "milabot/hal/storage.h"
 
@@ -36,8 +37,14 @@ struct Calibration {
 const size_t kCalibrationFields = 7;
 
 // The fields as an array (in the order above) and back.
-void calibration_to_fields(const Calibration& cal, uint16_t out[kCalibrationFields]);
-Calibration calibration_from_fields(const uint16_t in[kCalibrationFields]);
+inline void calibration_to_fields(const Calibration& cal, uint16_t out[kCalibrationFields]) {
+  memcpy(out, &cal, sizeof cal);
+}
+inline Calibration calibration_from_fields(const uint16_t in[kCalibrationFields]) {
+  Calibration cal;
+  memcpy(&cal, in, sizeof cal);
+  return cal;
+}
 
 // Limits (the bus register ranges of docs/bus.md, plus consistency between registers).
 const uint16_t kServoMinUs = 500;

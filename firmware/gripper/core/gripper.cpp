@@ -1,11 +1,12 @@
 #include "gripper.h"
 
+#include <string.h>
+
 namespace milabot {
 namespace gripper {
 namespace {
 
-const uint8_t kMaxCatchUpTicks = 4;  // after a long stall, skip ticks instead of bursting
-const uint8_t kStillTicks = 10;      // uncalibrated: still = within the tolerance for 100 ms
+const uint32_t kMaxLateUs = 4 * kTickUs;  // later than this, skip the missed ticks
 
 uint16_t diff16(uint16_t a, uint16_t b) {
   return a > b ? static_cast<uint16_t>(a - b) : static_cast<uint16_t>(b - a);
@@ -32,7 +33,7 @@ Gripper::Gripper(Kind kind, const hal::Clock& clock, ServoOutput& servo, Positio
       servo_(servo),
       pot_(pot),
       storage_(storage),
-      cal_(default_calibration(kind)) {}
+      cal_() {}  // set by begin()
 
 void Gripper::begin() {
   calibrated_ = load_calibration(storage_, &cal_);
@@ -46,24 +47,19 @@ void Gripper::begin() {
   if (!calibrated_ || (faults_ & kFaultPotRange)) {
     // Position unknown or untrusted: drive to closed, where a foot holds the robot and a carrier
     // keeps its block, rather than leaving the servo without pulses.
-    // Nothing is measured yet: UNKNOWN until the jaw is seen moving or still.
     jump_to(Goal::kClose, cal_.closed_us);
     state_ = State::kUnknown;
   }
 }
 
 void Gripper::update() {
+  // One tick per call (the loop calls far more often than every 10 ms); after a long stall the
+  // missed ticks are skipped rather than run in a burst.
   const uint32_t now = clock_.micros();
-  uint8_t ran = 0;
-  while (hal::elapsed_us(now, last_tick_us_) >= kTickUs) {
-    if (ran == kMaxCatchUpTicks) {
-      last_tick_us_ = now;
-      break;
-    }
-    last_tick_us_ += kTickUs;
-    tick();
-    ++ran;
-  }
+  const uint32_t late = hal::elapsed_us(now, last_tick_us_);
+  if (late < kTickUs) return;
+  last_tick_us_ = late > kMaxLateUs ? now : last_tick_us_ + kTickUs;
+  tick();
 }
 
 void Gripper::tick() {
@@ -73,14 +69,12 @@ void Gripper::tick() {
   if (setpoint_us_ != target_us_) {
     uint16_t step = 0xFFFFu;
     if (cal_.slew_us_per_s != 0) {
-      const uint16_t frac = static_cast<uint16_t>(setpoint_frac_ + cal_.slew_us_per_s % 100u);
-      step = static_cast<uint16_t>(cal_.slew_us_per_s / 100u + frac / 100u);
-      setpoint_frac_ = static_cast<uint8_t>(frac % 100u);
+      const uint16_t hundredths = static_cast<uint16_t>(setpoint_frac_ + cal_.slew_us_per_s);
+      step = static_cast<uint16_t>(hundredths / 100u);
+      setpoint_frac_ = static_cast<uint8_t>(hundredths % 100u);
     }
-    const uint16_t gap = diff16(setpoint_us_, target_us_);
-    if (step >= gap) {
+    if (step >= diff16(setpoint_us_, target_us_)) {
       setpoint_us_ = target_us_;
-      setpoint_frac_ = 0;
     } else if (setpoint_us_ < target_us_) {
       setpoint_us_ = static_cast<uint16_t>(setpoint_us_ + step);
     } else {
@@ -89,11 +83,7 @@ void Gripper::tick() {
   }
   servo_.write_us(setpoint_us_);
 
-  if (faults_ & kBlockingFaults) return;
-  if (!calibrated_) {
-    track_still();
-    return;
-  }
+  if ((faults_ & kBlockingFaults) || !calibrated_) return;
   const uint16_t error = diff16(pot_filtered(), pot_target_);
   if (reached_) {
     if (error > 2u * cal_.tolerance) {
@@ -129,25 +119,20 @@ void Gripper::measure(uint16_t raw) {
     return;
   }
   // First-order low-pass, time constant about 4 ticks: ADC noise of a few counts averages out.
-  const int32_t sample = static_cast<int32_t>(raw) * 16;
-  const int32_t filtered = static_cast<int32_t>(pot_q4_);
-  pot_q4_ = static_cast<uint16_t>(filtered + (sample - filtered) / 4);
-  position_pm_ = pm_for_pot(pot_filtered());
+  const uint16_t sample = static_cast<uint16_t>(raw << 4);
+  if (sample > pot_q4_) {
+    pot_q4_ = static_cast<uint16_t>(pot_q4_ + ((sample - pot_q4_) >> 2));
+  } else {
+    pot_q4_ = static_cast<uint16_t>(pot_q4_ - ((pot_q4_ - sample) >> 2));
+  }
 }
 
 void Gripper::start_motion(Goal goal, uint16_t target_us) {
   goal_ = goal;
   target_us_ = target_us;
   settle_ticks_ = 0;
-  still_ref_q4_ = pot_q4_;
-  still_ticks_ = 0;
   if (!calibrated_) {
-    reached_ = false;
-    // Before motion is seen, the direction is the commanded one.
-    if (target_us != setpoint_us_) {
-      state_ = (target_us > setpoint_us_) == (cal_.open_us > cal_.closed_us) ? State::kOpening
-                                                                             : State::kClosing;
-    }
+    state_ = State::kUnknown;  // no trusted endpoint readings: nothing to compare with
     return;
   }
   pot_target_ = goal == Goal::kOpen    ? cal_.pot_open
@@ -168,28 +153,16 @@ void Gripper::hold_here() {
   // Found at an endpoint: keep commanding that endpoint (a foot keeps its full grip force);
   // found part-way: hold exactly where it is, so nothing moves.
   const uint16_t pot = pot_filtered();
+  Goal goal = Goal::kHold;
+  uint16_t here = us_for_pot(pot);
   if (diff16(pot, cal_.pot_closed) <= cal_.tolerance) {
-    jump_to(Goal::kClose, cal_.closed_us);
+    goal = Goal::kClose;
+    here = cal_.closed_us;
   } else if (diff16(pot, cal_.pot_open) <= cal_.tolerance) {
-    jump_to(Goal::kOpen, cal_.open_us);
-  } else {
-    jump_to(Goal::kHold, us_for_pot(pot));
+    goal = Goal::kOpen;
+    here = cal_.open_us;
   }
-}
-
-void Gripper::track_still() {
-  // Uncalibrated: the direction the potentiometer moves, and whether it has stopped, are all that
-  // is measured.
-  const uint16_t moved = diff16(pot_q4_, still_ref_q4_);
-  if (moved > cal_.tolerance * 16u) {
-    const bool up = pot_q4_ > still_ref_q4_;
-    still_ref_q4_ = pot_q4_;
-    still_ticks_ = 0;
-    state_ = up == (cal_.pot_open > cal_.pot_closed) ? State::kOpening : State::kClosing;
-    return;
-  }
-  if (still_ticks_ < kStillTicks) ++still_ticks_;
-  if (setpoint_us_ == target_us_ && still_ticks_ >= kStillTicks) state_ = State::kHeld;
+  jump_to(goal, here);
 }
 
 State Gripper::classify_reached() const {
@@ -219,8 +192,9 @@ uint16_t Gripper::us_for_pot(uint16_t pot) const {
                                     s16(kServoMaxUs)));
 }
 
-int16_t Gripper::pm_for_pot(uint16_t pot) const {
-  return lerp(s16(pot), s16(cal_.pot_closed), s16(cal_.pot_open), 0, 1000, -9999, 9999);
+int16_t Gripper::position_pm() const {
+  return lerp(s16(pot_filtered()), s16(cal_.pot_closed), s16(cal_.pot_open), 0, 1000, -9999,
+              9999);
 }
 
 Result Gripper::check_motion(bool away_from_closed, bool unlocked) const {
@@ -258,7 +232,6 @@ Result Gripper::clear_faults() {
   if (faults_ & kFaultPotRange) pot_q4_ = 0;  // the old filter state is stale
   if (pot_q4_ == 0) pot_q4_ = static_cast<uint16_t>(raw << 4);
   faults_ = calibrated_ ? 0 : kFaultCalibration;
-  position_pm_ = pm_for_pot(pot_filtered());
   if (calibrated_) {
     hold_here();
   } else {
@@ -270,8 +243,8 @@ Result Gripper::clear_faults() {
 Result Gripper::check_calibration(const Calibration& cal, bool unlocked) const {
   if (!calibration_valid(cal)) return Result::kBadValue;
   // Where a foot's "closed" is decides how hard it holds the robot: moving it needs the unlock.
-  const bool moves_endpoints = cal.open_us != cal_.open_us || cal.closed_us != cal_.closed_us ||
-                               cal.pot_open != cal_.pot_open || cal.pot_closed != cal_.pot_closed;
+  // (The first four fields are the endpoints: open_us, closed_us, pot_open, pot_closed.)
+  const bool moves_endpoints = memcmp(&cal, &cal_, 4 * sizeof(uint16_t)) != 0;
   if (moves_endpoints && kind_ == Kind::kFoot && !unlocked) return Result::kLocked;
   return Result::kOk;
 }
@@ -283,7 +256,6 @@ Result Gripper::set_calibration(const Calibration& cal, bool unlocked, bool pot_
   config_dirty_ = true;
   if (pot_measured) calibrated_ = true;
   if (faults_ & kBlockingFaults) return Result::kOk;  // stays faulted, holding, until cleared
-  position_pm_ = pm_for_pot(pot_filtered());
   const uint16_t target = goal_ == Goal::kOpen    ? cal_.open_us
                           : goal_ == Goal::kClose ? cal_.closed_us
                                                   : target_us_;

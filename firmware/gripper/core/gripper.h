@@ -136,7 +136,7 @@ class Gripper {
   }
   bool moving() const { return state_ == State::kOpening || state_ == State::kClosing; }
   const Calibration& calibration() const { return cal_; }
-  int16_t position_pm() const { return position_pm_; }  // 0 closed .. 1000 open
+  int16_t position_pm() const;  // 0 closed .. 1000 open (from the filtered reading)
   uint16_t pot_filtered() const { return static_cast<uint16_t>((pot_q4_ + 8u) >> 4); }
   uint16_t pot_raw() const { return pot_raw_; }
   uint16_t servo_us() const { return setpoint_us_; }
@@ -148,12 +148,10 @@ class Gripper {
   void start_motion(Goal goal, uint16_t target_us);
   void jump_to(Goal goal, uint16_t pulse_us);
   void hold_here();
-  void track_still();
   State classify_reached() const;
   State moving_state() const;
   uint16_t pot_for_us(uint16_t pulse_us) const;
   uint16_t us_for_pot(uint16_t pot) const;
-  int16_t pm_for_pot(uint16_t pot) const;
 
   const Kind kind_;
   const hal::Clock& clock_;
@@ -168,10 +166,7 @@ class Gripper {
   uint16_t pot_q4_ = 0;        // filtered potentiometer, counts x16
   uint16_t pot_raw_ = 0;
   uint16_t settle_ticks_ = 0;  // ticks since the setpoint arrived without the band being reached
-  uint16_t still_ref_q4_ = 0;  // uncalibrated: reading when the jaw last moved
-  int16_t position_pm_ = 0;
   uint8_t setpoint_frac_ = 0;  // hundredths of a microsecond of the setpoint
-  uint8_t still_ticks_ = 0;
   State state_ = State::kUnknown;
   Goal goal_ = Goal::kClose;
   uint8_t faults_ = 0;

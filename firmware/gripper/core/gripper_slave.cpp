@@ -27,14 +27,12 @@ const uint8_t kCalFirst = reg::kGripperEndpointOpenUs;  // 0x20..0x2D, u16 each,
 const uint8_t kCalEnd = reg::kGripperCalibrationSave;
 static_assert(kCalEnd - kCalFirst == 2 * kCalibrationFields, "calibration registers");
 
-// True when the write [reg, reg + len) covers the register of `size` bytes at `addr`.
-bool covers(uint8_t reg, uint8_t len, uint8_t addr, uint8_t size) {
-  return addr >= reg && addr + size <= reg + len;
+// True when the write [reg, end) covers the register of `size` bytes at `addr`.
+bool covers(uint8_t reg, uint8_t end, uint8_t addr, uint8_t size) {
+  return addr >= reg && addr + size <= end;
 }
 
-bool overlaps(uint8_t reg, uint8_t len, uint8_t first, uint8_t end) {
-  return reg < end && reg + len > first;
-}
+bool touches_calibration(uint8_t reg, uint8_t end) { return reg < kCalEnd && end > kCalFirst; }
 
 Status status_of(Result r) {
   return r == Result::kOk ? Status::kOk
@@ -58,7 +56,6 @@ GripperSlave::GripperSlave(uint8_t address, Gripper& core)
 
 void GripperSlave::begin(uint32_t uid, uint16_t fw_version, uint32_t now_ms) {
   regs_.begin(uid, fw_version, now_ms);
-  first_fault_code_ = 0;
   publish_calibration();
   publish_state();
 }
@@ -72,7 +69,7 @@ void GripperSlave::poll(uint32_t now_ms) {
 Calibration GripperSlave::calibration_in(uint8_t reg, const uint8_t* data, uint8_t len) const {
   // The calibration registers as they would be after the write: present bytes, new ones on top.
   uint8_t raw[2 * kCalibrationFields];
-  memcpy(raw, regs_.bytes() + kCalFirst, sizeof raw);
+  memcpy(raw, bytes_ + kCalFirst, sizeof raw);
   for (uint8_t i = 0; i < len; ++i) {
     const uint8_t addr = static_cast<uint8_t>(reg + i);
     if (addr >= kCalFirst && addr < kCalEnd) raw[addr - kCalFirst] = data[i];
@@ -82,16 +79,19 @@ Calibration GripperSlave::calibration_in(uint8_t reg, const uint8_t* data, uint8
   return calibration_from_fields(fields);
 }
 
+bool GripperSlave::unlocked_by(uint8_t reg, const uint8_t* data, uint8_t end) const {
+  return covers(reg, end, reg::kGripperUnlock, 2) &&
+         bus::load_u16(data + (reg::kGripperUnlock - reg)) == bus::kUnlockMagic;
+}
+
 Status GripperSlave::validate_write(uint8_t reg, const uint8_t* data, uint8_t len) {
   Status st = bus::check_gripper_unlock(regs_.kind(), reg, data, len);
-  if (st != Status::kOk) return st;
-  const bool unlocked = covers(reg, len, reg::kGripperUnlock, 2) &&
-                        bus::load_u16(data + (reg::kGripperUnlock - reg)) == bus::kUnlockMagic;
-  if (overlaps(reg, len, kCalFirst, kCalEnd)) {
+  const uint8_t end = static_cast<uint8_t>(reg + len);
+  const bool unlocked = unlocked_by(reg, data, end);
+  if (st == Status::kOk && touches_calibration(reg, end)) {
     st = status_of(core_.check_calibration(calibration_in(reg, data, len), unlocked));
-    if (st != Status::kOk) return st;
   }
-  if (covers(reg, len, reg::kGripperCommand, 1)) {
+  if (st == Status::kOk && covers(reg, end, reg::kGripperCommand, 1)) {
     const bool away = data[reg::kGripperCommand - reg] !=
                       static_cast<uint8_t>(bus::GripperCommand::kClose);
     st = status_of(core_.check_motion(away, unlocked));
@@ -100,27 +100,26 @@ Status GripperSlave::validate_write(uint8_t reg, const uint8_t* data, uint8_t le
 }
 
 void GripperSlave::on_write(uint8_t reg, uint8_t len) {
-  // W registers still hold the written values here (the engine zeroes them afterwards).
-  const bool unlocked = regs_.get_u16(reg::kGripperUnlock) == bus::kUnlockMagic;
-  if (covers(reg, len, reg::kClearFaults, 2)) {
-    core_.clear_faults();
-    first_fault_code_ = 0;
-  }
-  if (overlaps(reg, len, kCalFirst, kCalEnd)) {
-    const bool pot = overlaps(reg, len, reg::kGripperPotOpen, reg::kGripperPotTolerance);
+  // The bytes are applied; W registers (UNLOCK, CLEAR_FAULTS, CALIBRATION_SAVE) still hold the
+  // written values here (the engine zeroes them afterwards).
+  const uint8_t end = static_cast<uint8_t>(reg + len);
+  const bool unlocked = unlocked_by(0, bytes_, bus::kGripperRegisterBytes);
+  if (covers(reg, end, reg::kClearFaults, 2)) core_.clear_faults();
+  if (touches_calibration(reg, end)) {
+    const bool pot = reg < reg::kGripperPotTolerance && end > reg::kGripperPotOpen;
     core_.set_calibration(calibration_in(0, nullptr, 0), unlocked, pot);
   }
-  if (covers(reg, len, reg::kGripperCommand, 1)) {
-    const uint8_t command = regs_.get_u8(reg::kGripperCommand);
+  if (covers(reg, end, reg::kGripperCommand, 1)) {
+    const uint8_t command = bytes_[reg::kGripperCommand];
     if (command == static_cast<uint8_t>(bus::GripperCommand::kOpen)) {
       core_.open(unlocked);
     } else if (command == static_cast<uint8_t>(bus::GripperCommand::kClose)) {
       core_.close();
     } else {
-      core_.hold_us(regs_.get_u16(reg::kGripperHoldAngleUs), unlocked);
+      core_.hold_us(bus::load_u16(bytes_ + reg::kGripperHoldAngleUs), unlocked);
     }
   }
-  if (covers(reg, len, reg::kGripperCalibrationSave, 2)) core_.save_calibration();
+  if (covers(reg, end, reg::kGripperCalibrationSave, 2)) core_.save_calibration();
   publish_calibration();
   publish_state();
 }
@@ -129,15 +128,16 @@ void GripperSlave::publish_calibration() {
   uint16_t fields[kCalibrationFields];
   calibration_to_fields(core_.calibration(), fields);
   for (uint8_t i = 0; i < kCalibrationFields; ++i) {
-    regs_.set_u16(static_cast<uint8_t>(kCalFirst + 2 * i), fields[i]);
+    bus::store_u16(bytes_ + kCalFirst + 2 * i, fields[i]);
   }
 }
 
 void GripperSlave::publish_state() {
-  regs_.set_u8(reg::kGripperState, static_cast<uint8_t>(core_.state()));
-  regs_.set_u16(reg::kGripperPosition, core_.pot_filtered());
-  regs_.set_i16(reg::kGripperPositionPermille, core_.position_pm());
-  regs_.set_u16(reg::kGripperServoUs, core_.servo_us());
+  // Present values straight into the register bytes this module owns (read-only registers).
+  bytes_[reg::kGripperState] = static_cast<uint8_t>(core_.state());
+  bus::store_u16(bytes_ + reg::kGripperPosition, core_.pot_filtered());
+  bus::store_u16(bytes_ + reg::kGripperPositionPermille, static_cast<uint16_t>(core_.position_pm()));
+  bus::store_u16(bytes_ + reg::kGripperServoUs, core_.servo_us());
   uint8_t set = 0;
   if (core_.calibrated()) set |= bus::status_flag::kCalibrated;
   if (core_.moving()) set |= bus::status_flag::kMoving;
@@ -146,15 +146,16 @@ void GripperSlave::publish_state() {
   const uint8_t mine = bus::status_flag::kCalibrated | bus::status_flag::kMoving |
                        bus::status_flag::kSettled | bus::status_flag::kConfigDirty;
   regs_.update_status_flags(set, static_cast<uint8_t>(mine & ~set));
+  // FAULT_CODE: the first fault latched since the bits were last all clear.
   const uint8_t faults = core_.faults();
+  uint8_t code = bytes_[reg::kFaultCode];
   if (faults == 0) {
-    first_fault_code_ = 0;
-  } else if (first_fault_code_ == 0) {
-    uint8_t bit = 0;
-    while (!(faults & (1u << bit))) ++bit;
-    first_fault_code_ = bus::fault_code(bit);
+    code = 0;
+  } else if (code == 0) {
+    while (!(faults & (1u << code))) ++code;
+    code = bus::fault_code(code);
   }
-  regs_.publish_faults(faults, first_fault_code_);
+  regs_.publish_faults(faults, code);
 }
 
 }  // namespace gripper

@@ -54,11 +54,11 @@ class GripperSlave : public bus::RegisterHooks {
   void publish_state();
   void publish_calibration();
   Calibration calibration_in(uint8_t reg, const uint8_t* data, uint8_t len) const;
+  bool unlocked_by(uint8_t reg, const uint8_t* data, uint8_t end) const;
 
   Gripper& core_;
   uint8_t bytes_[bus::kGripperRegisterBytes];
   bus::RegisterFile regs_;
-  uint8_t first_fault_code_ = 0;
 };
 
 }  // namespace gripper
