@@ -1,5 +1,6 @@
 // Build configuration of the bus library.
-//   MILABOT_BUS_MASTER  1: compile the master side (encode_request, decode_response, BusMaster).
+//   MILABOT_BUS_MASTER  1: compile the master side and host conveniences (encode_request,
+//                       encode_response, decode_response, BusMaster, RegisterFile::transact).
 //                       Default 1 everywhere but AVR: the ATtiny gripper is a slave only, and the
 //                       2 KB part should not carry master code (flash budget of its core).
 //   MILABOT_BUS_NAMES   1: register tables carry names and units (host, SAMD51, ESP32-C3).

@@ -22,18 +22,6 @@ size_t seal_frame(uint8_t address, uint8_t* frame, size_t body) {
   return body + kCrcSize;
 }
 
-size_t encode_response(uint8_t address, const Response& response, uint8_t* out, size_t max) {
-  if (response.len > kMaxPayload) return 0;
-  const size_t size = response_size(response.len);
-  if (size > max) return 0;
-  out[0] = response.seq;
-  out[1] = static_cast<uint8_t>(response.status);
-  out[2] = response.reg;
-  out[3] = response.len;
-  memcpy(out + kHeaderSize, response.payload, response.len);
-  return seal_frame(address, out, kHeaderSize + response.len);
-}
-
 Status decode_request(uint8_t address, const uint8_t* in, size_t n, Request* out) {
   out->seq = n >= 1 ? in[0] : 0;
   out->op = static_cast<Op>(n >= 2 ? in[1] : 0);
@@ -67,6 +55,18 @@ Status decode_request(uint8_t address, const uint8_t* in, size_t n, Request* out
 }
 
 #if MILABOT_BUS_MASTER
+size_t encode_response(uint8_t address, const Response& response, uint8_t* out, size_t max) {
+  if (response.len > kMaxPayload) return 0;
+  const size_t size = response_size(response.len);
+  if (size > max) return 0;
+  out[0] = response.seq;
+  out[1] = static_cast<uint8_t>(response.status);
+  out[2] = response.reg;
+  out[3] = response.len;
+  memcpy(out + kHeaderSize, response.payload, response.len);
+  return seal_frame(address, out, kHeaderSize + response.len);
+}
+
 size_t encode_request(uint8_t address, const Request& request, uint8_t* out, size_t max) {
   if (!is_valid_op(static_cast<uint8_t>(request.op))) return 0;
   const bool has_payload = request.op != Op::kRead;

@@ -73,9 +73,6 @@ inline size_t response_size(uint8_t len) { return kMinFrame + len; }
 // Appends the CRC of address + frame[0, body) at frame[body]; returns body + 2.
 size_t seal_frame(uint8_t address, uint8_t* frame, size_t body);
 
-// Encodes into `out` (capacity `max`); returns the frame size, or 0 when the frame cannot be
-// built (unknown op, payload too long, `out` too small).
-size_t encode_response(uint8_t address, const Response& response, uint8_t* out, size_t max);
 
 // Decodes a received request of exactly `n` bytes (an I2C write has a definite length). Checks,
 // in this order: n == 0 or n < 6 -> SHORT_FRAME; n > 32 -> BAD_LENGTH; CRC -> BAD_CRC;
@@ -84,8 +81,12 @@ size_t encode_response(uint8_t address, const Response& response, uint8_t* out, 
 Status decode_request(uint8_t address, const uint8_t* in, size_t n, Request* out);
 
 #if MILABOT_BUS_MASTER
-// Master side (not compiled for the ATtiny, see config.h).
+// Master and host side (not compiled for the ATtiny, see config.h; the slave engine builds its
+// responses in place with seal_frame).
+// Encodes into `out` (capacity `max`); returns the frame size, or 0 when the frame cannot be
+// built (unknown op, payload too long, `out` too small).
 size_t encode_request(uint8_t address, const Request& request, uint8_t* out, size_t max);
+size_t encode_response(uint8_t address, const Response& response, uint8_t* out, size_t max);
 
 // Decodes a response read from the bus; `n` may exceed the frame (bytes after it are ignored:
 // the master reads the size it expects, an error frame is shorter). n < 6 or n < 6 + len ->

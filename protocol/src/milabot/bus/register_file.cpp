@@ -46,8 +46,6 @@ RegisterFile::RegisterFile(uint8_t address, ModuleKind kind, const RegisterInfo*
     count_ = static_cast<uint8_t>(count);
     space_ = register_space(table, count);
   }
-  rx_[0] = 0;
-  build_error(0, 0, Status::kShortFrame);
 }
 
 void RegisterFile::begin(uint32_t uid, uint16_t fw_version, uint32_t now_ms) {
@@ -120,12 +118,14 @@ bool RegisterFile::service(uint32_t now_ms) {
   return true;
 }
 
+#if MILABOT_BUS_MASTER
 size_t RegisterFile::transact(const uint8_t* request, size_t n, uint8_t* response, size_t max,
                               uint32_t now_ms) {
   receive(request, n);
   service(now_ms);
   return respond(response, max);
 }
+#endif
 
 bool RegisterFile::watchdog_expired(uint32_t now_ms) {
   const uint16_t timeout = get_u16(reg::kWatchdogTimeoutMs);

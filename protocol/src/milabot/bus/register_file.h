@@ -60,7 +60,7 @@ class RegisterHooks {
 class RegisterFile {
  public:
   // `storage` (at least register_space(table) bytes) is owned by the module, e.g.
-  // `uint8_t regs_[kJointRegisterBytes]`. `hooks` may be null.
+  // `uint8_t regs_[kJointRegisterBytes]`. `hooks` may be null. Nothing is usable before begin().
   RegisterFile(uint8_t address, ModuleKind kind, const RegisterInfo* table, size_t count,
                uint8_t* storage, size_t storage_size, RegisterHooks* hooks);
 
@@ -78,9 +78,11 @@ class RegisterFile {
   // True while the bus has been silent (no request addressed here with a good CRC) for longer
   // than WATCHDOG_TIMEOUT_MS (0 = off); on expiry sets STATUS.WATCHDOG_EXPIRED (latched, W1C).
   bool watchdog_expired(uint32_t now_ms);
+#if MILABOT_BUS_MASTER
   // receive + service + respond in one call, for tests and simulated buses without an ISR.
   size_t transact(const uint8_t* request, size_t n, uint8_t* response, size_t max,
                   uint32_t now_ms);
+#endif
 
   // Typed access to register values (module side: present values, faults, mode...). Out-of-map
   // addresses read 0 and ignore writes. No range checks: the module is trusted.
