@@ -2,8 +2,9 @@
 
 The page needs only a few numbers, so this module reduces the file to the twin's own small view
 (docs/twin.md, "Robot model"): pitch_mm, geometry.ankle_height_mm, geometry.link_a_mm and
-link_b_mm, the joint names in chain order and the carriers on leg A (docs/robot-model.md). Missing fields fall back to the documented robot (65 mm pitch,
-50 mm ankles, 140 + 140 mm links, joints yaw_a pitch_a pitch_mid pitch_b yaw_b, three carriers).
+link_b_mm, the joint names in chain order and the carriers on leg A (docs/robot-model.md).
+Missing fields fall back to the documented robot (65 mm pitch, 50 mm ankles, 140 + 140 mm links,
+joints yaw_a pitch_a pitch_mid pitch_b yaw_b, three carriers).
 """
 
 from __future__ import annotations

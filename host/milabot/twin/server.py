@@ -38,7 +38,8 @@ RECONNECT_S = 1.0
 
 
 def default_planner_cmd(setup: Path, out: Path) -> list[str]:
-    return [sys.executable, "-m", "milabot.cli", "plan", str(setup), "-o", str(out)]
+    """`milabot plan` on a setup file, through milabot.twin.replan (docs/twin.md)."""
+    return [sys.executable, "-m", "milabot.twin.replan", str(setup), str(out)]
 
 
 def load_plan(path: str | Path):

@@ -24,6 +24,8 @@ export class Editor {
     this.robots = [];
     this.carry = 3;
     this.source = 'milabot twin';
+    this.blocks = [];
+    this.blockTypes = [];
     this.raycaster = new THREE.Raycaster();
     view.layers.edit.visible = false;
     const canvas = view.renderer.domElement;
@@ -59,6 +61,9 @@ export class Editor {
     this.carry = plan.carry || 3;
     this.els.carry.value = String(Math.min(3, Math.max(1, this.carry)));
     this.source = plan.json.structure?.source || 'milabot twin';
+    // the plan's blocks go with the setup until a voxel is edited (then the planner re-blocks)
+    this.blocks = (plan.json.structure?.blocks ?? []).filter((b) => b.role !== 'BLOCK_STAIR');
+    this.blockTypes = plan.json.structure?.blockTypes ?? [];
     this.draw();
   }
 
@@ -72,11 +77,13 @@ export class Editor {
     if (v.some((x) => x < 0)) throw new Error(`voxel ${key(v)} is outside the grid (indices start at 0)`);
     if (v[2] > 0 && !this.voxels.has(key([v[0], v[1], v[2] - 1]))) throw new Error(`voxel ${key(v)} would float: nothing under it`);
     this.voxels.set(key(v), v.slice());
+    this.blocks = [];
     this.draw();
   }
 
   removeVoxel(v) {
     if (!this.voxels.delete(key(v))) throw new Error(`no voxel at ${key(v)}`);
+    this.blocks = [];
     this.draw();
   }
 
@@ -171,7 +178,10 @@ export class Editor {
     }));
     return {
       version: 1,
-      structure: { version: 1, grid: { pitchMm: this.pitch, originMm: this.origin.slice(), shape }, voxels: vox.flat(), source: this.source },
+      structure: {
+        version: 1, grid: { pitchMm: this.pitch, originMm: this.origin.slice(), shape }, voxels: vox.flat(), source: this.source,
+        ...(this.blocks.length ? { blocks: this.blocks, blockTypes: this.blockTypes } : {}),
+      },
       feeds,
       robots: this.robots.map((r) => ({ id: r.id, start: r.start, feed: r.feed })),
       carry: this.carry,
