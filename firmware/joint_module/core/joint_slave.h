@@ -43,7 +43,9 @@ class JointSlave final : public bus::RegisterHooks {
   void on_receive(const uint8_t* data, size_t n) { rf_.receive(data, n); }
   size_t on_request(uint8_t* out, size_t max) { return rf_.respond(out, max); }
 
-  // Loop side: one pending request, the watchdog, then the state into the registers.
+  // Loop side: the pending request only (call every loop pass, so answers are not BUSY long)...
+  void service(uint32_t now_ms) { rf_.service(now_ms); }
+  // ...and at each control tick: the pending request, the watchdog, the state into registers.
   void poll(uint32_t now_ms);
   // Publishes the controller's present state (poll() does it; call after a tick if needed).
   void publish();
