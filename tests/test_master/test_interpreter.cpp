@@ -114,25 +114,50 @@ TEST(Interpreter, CarrierStompSyncAndHomeSteps) {
   Rig rig;
   const milabot_v1_Pose start = standard_start();
   const master::JointVector q0 = stance(vec(0, 0, 0), 0.0f, vec(2, 0, 0), master::kPi, true);
+  milabot_v1_Step pick = carrier_step(2, true, 2);
+  pick.action.pick.has_feed = true;
+  pick.action.pick.feed = vec(0, 0, 0);
+  milabot_v1_Step place = carrier_step(3, false, 2);
+  place.action.place.has_origin = true;
+  place.action.place.origin = vec(0, -1, 0);
   ASSERT_EQ(rig.submit(3,
-                       {carrier_step(1, true, 2), carrier_step(2, false, 2), release_step(3, B),
-                        stomp_step(4, B), grip_step(5, B), sync_step(6, 42), home_step(7)},
+                       {release_step(1, A), pick, place, grip_step(4, A), release_step(5, B),
+                        stomp_step(6, B), grip_step(7, B), sync_step(8, 42), home_step(9)},
                        true, &start),
             milabot_v1_ErrorCode_ERROR_NONE);
-  // The carrier opens (the block drops in), then closes again; joints do not move.
-  bool carrier_opened = false;
+  // Leg A swings out over the cell, the carrier opens there, closes, and leg A comes back.
+  master::Geometry g;
+  int opened_over_cell = 0;
   float stomp_lowest = 1.0f;
-  for (int i = 0; i < 3000 && rig.interpreter_.state() != State::kWaitSync; ++i) {
+  bus::GripperState prev = bus::GripperState::kClosed;
+  for (int i = 0; i < 6000 && rig.interpreter_.state() != State::kWaitSync; ++i) {
     rig.tick();
-    carrier_opened |= rig.carriers_[1].state() == bus::GripperState::kOpen;
-    stomp_lowest = fminf(stomp_lowest, rig.joints_[1].target());
+    const bus::GripperState now = rig.carriers_[1].state();
+    if (now == bus::GripperState::kOpening && prev != now) {
+      // Where is foot A? Forward kinematics from the cell's drop point must land on foot B.
+      const milabot_v1_Vec3i cell = opened_over_cell == 0 ? vec(0, 0, 0) : vec(0, -1, 0);
+      master::FootFrame drop;
+      drop.x = (static_cast<float>(cell.x) + 0.5f) * g.pitch_m;
+      drop.y = (static_cast<float>(cell.y) + 0.5f) * g.pitch_m;
+      drop.z = (static_cast<float>(cell.z) + 1.5f) * g.pitch_m;
+      master::FootFrame fb;
+      master::forward(g, drop, rig.interpreter_.setpoint(), &fb);
+      EXPECT_NEAR(fb.x, 2 * g.pitch_m, 2e-3f);
+      EXPECT_NEAR(fb.y, 0.0f, 2e-3f);
+      EXPECT_NEAR(fb.z, 0.0f, 2e-3f);
+      ++opened_over_cell;
+    }
+    prev = now;
+    if (rig.interpreter_.current_step_id() == 6) {
+      stomp_lowest = fminf(stomp_lowest, rig.joints_[1].target());
+    }
   }
   ASSERT_EQ(rig.interpreter_.state(), State::kWaitSync);
-  EXPECT_TRUE(carrier_opened);
+  EXPECT_EQ(opened_over_cell, 2);
   EXPECT_TRUE(rig.carriers_[1].physically_closed());
-  EXPECT_EQ(rig.done_ids(), (std::vector<uint32_t>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(rig.done_ids(), (std::vector<uint32_t>{1, 2, 3, 4, 5, 6, 7}));
   EXPECT_EQ(rig.count_events(milabot_v1_StepEventKind_STEP_WAITING_SYNC), 1);
-  expect_joints_at(rig, q0);  // the stomp pressed and came back
+  expect_joints_at(rig, q0);  // the excursions and the stomp came back to the stance
   // A release for another token does not free it; the right one does.
   const char* detail;
   rig.interpreter_.command(milabot_v1_CommandKind_COMMAND_SYNC_RELEASE, 41, &detail);
@@ -140,8 +165,9 @@ TEST(Interpreter, CarrierStompSyncAndHomeSteps) {
   EXPECT_EQ(rig.interpreter_.state(), State::kWaitSync);
   rig.interpreter_.command(milabot_v1_CommandKind_COMMAND_SYNC_RELEASE, 42, &detail);
   ASSERT_TRUE(rig.run_until_idle(20000));
-  EXPECT_EQ(rig.done_ids(), (std::vector<uint32_t>{1, 2, 3, 4, 5, 6, 7}));
+  EXPECT_EQ(rig.done_ids(), (std::vector<uint32_t>{1, 2, 3, 4, 5, 6, 7, 8, 9}));
   expect_joints_at(rig, q0);
+  EXPECT_EQ(rig.monitor_.violations(), 0u);
 }
 
 TEST(Interpreter, RefusesToOpenAFootWhileTheOtherIsNotClosed) {
@@ -290,37 +316,66 @@ TEST(Interpreter, RandomProgramsNeverBreakTheFootRule) {
   std::mt19937 rng(20240607);
   auto rnd = [&rng]() { return static_cast<uint32_t>(rng()); };
   int faulted = 0, completed = 0;
-  for (int program = 0; program < 40; ++program) {
+  for (int program = 0; program < 60; ++program) {
     Rig rig;
     for (auto& f : rig.feet_) f.travel_ms = 100 + rnd() % 500;
     if (rnd() % 4 == 0) rig.bus_.set_random_faults(0.02, rnd() | 1u);
     const milabot_v1_Pose start = standard_start();
+    // Mostly sound programs (walking, excursions, stomps) with unsound steps mixed in.
     std::vector<milabot_v1_Step> steps;
-    // Track where B is so that moves are sometimes reachable, sometimes not.
-    int bx = 2;
-    for (uint32_t id = 1; id <= 10; ++id) {
-      const milabot_v1_Foot f = rnd() % 2 ? A : B;
-      switch (rnd() % 5) {
-        case 0: steps.push_back(release_step(id, f)); break;
-        case 1: steps.push_back(grip_step(id, f)); break;
-        case 2: {
-          const int nx = 2 + static_cast<int>(rnd() % 4);  // 2..5 (5: out of reach)
-          steps.push_back(move_step(id, milabot_v1_MoveKind_MOVE_STEP_HALF, B, vec(nx, 0, 0), PX));
-          bx = nx;
-          break;
+    int ax = 0, bx = 2;
+    int open = -1;  // -1 none, 0 A, 1 B (the program's own idea)
+    for (uint32_t id = 1; id <= 12; ++id) {
+      const bool sound = rnd() % 100 < 85;
+      const uint32_t pick = rnd();
+      if (!sound) {
+        const milabot_v1_Foot f = pick % 2 ? A : B;
+        switch (pick % 3) {
+          case 0: steps.push_back(release_step(id, f)); break;
+          case 1: steps.push_back(move_step(id, milabot_v1_MoveKind_MOVE_STEP_HALF, f,
+                                            vec(ax + 3, 0, 0), PX)); break;
+          default: steps.push_back(carrier_step(id, true, 1 + pick % 3)); break;
         }
-        case 3: steps.push_back(carrier_step(id, rnd() % 2, 1 + rnd() % 3)); break;
-        default:
-          steps.push_back(release_step(id, B));
-          break;
+        continue;
+      }
+      if (open < 0) {
+        open = pick % 2 ? 0 : 1;
+        steps.push_back(release_step(id, open == 0 ? A : B));
+      } else if (open == 1) {
+        if (pick % 3 == 0) {
+          bx = ax + 2 + static_cast<int>(rnd() % 3);
+          steps.push_back(move_step(id, milabot_v1_MoveKind_MOVE_STEP_HALF, B, vec(bx, 0, 0), PX));
+        } else if (pick % 3 == 1) {
+          steps.push_back(stomp_step(id, B));
+        } else {
+          steps.push_back(grip_step(id, B));
+          open = -1;
+        }
+      } else {
+        if (pick % 3 == 0) {
+          milabot_v1_Step c = carrier_step(id, pick % 2 == 0, 1 + rnd() % 3);
+          if (c.which_action == milabot_v1_Step_pick_tag) {
+            c.action.pick.has_feed = true;
+            c.action.pick.feed = vec(bx - 2, 0, 0);
+          } else {
+            c.action.place.has_origin = true;
+            c.action.place.origin = vec(bx - 2, 0, 0);
+          }
+          steps.push_back(c);
+        } else if (pick % 3 == 1) {
+          ax = bx - 2 - static_cast<int>(rnd() % 3);
+          steps.push_back(move_step(id, milabot_v1_MoveKind_MOVE_STEP_HALF, A, vec(ax, 0, 0), PX));
+        } else {
+          steps.push_back(grip_step(id, A));
+          open = -1;
+        }
       }
     }
-    (void)bx;
     ASSERT_EQ(rig.submit(static_cast<uint32_t>(program + 1), steps, true, &start),
               milabot_v1_ErrorCode_ERROR_NONE);
     // Misreports: a foot claims CLOSED while it is still closing, or jams.
     const uint32_t trick = rnd() % 4;
-    for (int t = 0; t < 4000; ++t) {
+    for (int t = 0; t < 12000; ++t) {
       if (trick == 1 && t == 150) rig.feet_[0].set_misreport(true, bus::GripperState::kClosing);
       if (trick == 2 && t == 100) rig.feet_[1].set_jam(true);
       if (trick == 3 && t % 97 == 0) rig.bus_.nack(0x20, 2);
@@ -336,8 +391,10 @@ TEST(Interpreter, RandomProgramsNeverBreakTheFootRule) {
     EXPECT_FALSE(!rig.feet_[0].physically_closed() && !rig.feet_[1].physically_closed());
   }
   // The programs really exercised both outcomes.
+  RecordProperty("faulted", faulted);
+  RecordProperty("completed", completed);
   EXPECT_GT(faulted, 5);
-  EXPECT_GT(completed, 0);
+  EXPECT_GT(completed, 3);
 }
 
 }  // namespace

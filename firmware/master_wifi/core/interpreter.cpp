@@ -495,6 +495,18 @@ void Interpreter::realign(uint32_t now_ms) {
 }
 
 void Interpreter::motion_done(uint32_t now_ms) {
+  if (excursion_ == 1) {  // leg A over the cell: drop or take the block
+    io_.command_carrier(carrier_, true);
+    phase_ = 0;
+    phase_start_ms_ = now_ms;
+    state_ = State::kCarrier;
+    return;
+  }
+  if (excursion_ == 2) {
+    excursion_ = 0;
+    finish_step(now_ms);
+    return;
+  }
   if (current_.which_action == milabot_v1_Step_move_tag) {
     const milabot_v1_Move& m = current_.action.move;
     if (swing_foot_ == 0) {
@@ -550,6 +562,51 @@ bool Interpreter::start_plan(uint32_t now_ms) {
     fail(milabot_v1_FailReason_FAIL_UNREACHABLE, now_ms);
     return false;
   }
+  plan_index_ = 0;
+  start_segment(now_ms, 1.0f);
+  return true;
+}
+
+// Pick and place swing the released leg A about the gripped foot B: out to hover over the cell
+// (the feed cell, or the block's origin voxel) with the sole half a pitch above its top, and
+// back onto foot A's own place afterwards (docs/steps.md: excursions do not change the pose).
+bool Interpreter::start_excursion(uint32_t now_ms, bool out) {
+  GripperReport a, b;
+  io_.foot(0, &a);
+  io_.foot(1, &b);
+  if (foot_open_cmd_[1] || b.state != GripState::kClosed) {
+    fail(milabot_v1_FailReason_FAIL_FOOT_RULE, now_ms);
+    return false;
+  }
+  if (!foot_open_cmd_[0] || a.state != GripState::kOpen) {
+    fail(milabot_v1_FailReason_FAIL_BAD_STEP, now_ms);  // leg A must be released
+    return false;
+  }
+  const FootFrame anchor = foot_frame(1);
+  FootFrame from, to;
+  if (out) {
+    const milabot_v1_Vec3i& c = current_.which_action == milabot_v1_Step_pick_tag
+                                    ? current_.action.pick.feed
+                                    : current_.action.place.origin;
+    excursion_home_ = foot_frame(0);
+    from = excursion_home_;
+    to.x = (static_cast<float>(c.x) + 0.5f) * geometry_.pitch_m;
+    to.y = (static_cast<float>(c.y) + 0.5f) * geometry_.pitch_m;
+    to.z = (static_cast<float>(c.z) + 1.5f) * geometry_.pitch_m;
+    to.yaw = from.yaw;
+  } else {
+    from = drop_point_;
+    to = excursion_home_;
+  }
+  if (out) drop_point_ = to;
+  swing_foot_ = 0;
+  const IkStatus s =
+      plan_swing(geometry_, params_.motion, anchor, false, from, to, setpoint_, &plan_);
+  if (s != IkStatus::kOk) {
+    fail(milabot_v1_FailReason_FAIL_UNREACHABLE, now_ms);
+    return false;
+  }
+  excursion_ = out ? 1 : 2;
   plan_index_ = 0;
   start_segment(now_ms, 1.0f);
   return true;
@@ -720,8 +777,7 @@ void Interpreter::begin_step(uint32_t now_ms) {
         fail(milabot_v1_FailReason_FAIL_MODULE_LOST, now_ms);
         return;
       }
-      io_.command_carrier(carrier_, true);
-      state_ = State::kCarrier;
+      start_excursion(now_ms, true);
       return;
     }
     case milabot_v1_Step_wait_sync_tag:
@@ -821,7 +877,7 @@ void Interpreter::tick(uint32_t now_ms) {
         phase_ = 2;
         phase_start_ms_ = now_ms;
       } else if (phase_ == 2 && r.state == GripState::kClosed) {
-        finish_step(now_ms);
+        start_excursion(now_ms, false);  // back over foot A's place
       }
       return;
     }

@@ -7,7 +7,8 @@
 //   kReady      --step queued--> one of the step states:
 //       kGrip (foot closing), kRelease (foot opening), kMove (swing segments),
 //       kSettle (end of a segment, waiting for the joints to arrive), kCarrier (pick/place),
-//       kWaitSync, kHome
+//       kWaitSync, kHome; pick/place are excursions: kMove (leg A out over the cell) ->
+//       kCarrier (open, dwell, close) -> kMove (back onto foot A's place) -> done
 //     each --step done--> kReady (STEP_DONE event) or --failure--> kFault (STEP_FAILED event)
 //   kMove/kSettle --tracking fault or deviation--> kRealignBack (to the segment's start, slow)
 //     --arrived--> kMove (same segment, slow) ... at most max_realign_attempts, then kFault
@@ -130,6 +131,7 @@ class Interpreter {
   void close_foot(uint8_t foot);
   bool check_safety(uint32_t now_ms);
   bool start_plan(uint32_t now_ms);
+  bool start_excursion(uint32_t now_ms, bool out);
   void start_segment(uint32_t now_ms, float speed);
   void run_motion(uint32_t now_ms);
   void measured(JointVector* q) const;
@@ -186,6 +188,9 @@ class Interpreter {
   uint8_t attempt_ = 0;
   uint8_t swing_foot_ = 0;
   uint8_t carrier_ = 0;
+  uint8_t excursion_ = 0;  // pick/place: 0 none, 1 leg A going out, 2 coming back
+  FootFrame excursion_home_;
+  FootFrame drop_point_;
   uint32_t sync_released_token_ = 0;
   bool sync_released_ = false;
   milabot_v1_Vec3i swing_target_;
