@@ -19,10 +19,15 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
+
 from .poses import DIRS, Pose, Vec, World, axis_of
 from .timing import move_cost_s
 
 FOOT_A, FOOT_B = 0, 1
+# The heuristic is weighted (weighted A*): 1.5 times the Manhattan estimate cuts the states
+# expanded about 2.5x for paths a few percent longer (bench/bench_plan.py measures both).
+HEURISTIC_WEIGHT = 1.5
 
 
 @dataclass
@@ -39,6 +44,7 @@ class SearchResult:
     expanded: int
     bound_hit: bool = False
     cost_s: float = 0.0
+    seed: Pose | None = None  # which start the path leaves from (see `seeds`)
 
 
 def _rot(d: tuple[int, int], sign: int) -> tuple[int, int]:
@@ -67,6 +73,8 @@ class MoveSet:
         self.max_climb = m.max_climb
         self.allowed = m.stances.allowed
         self.spacings = sorted({d for d, _ in self.allowed})
+        self._tpl: dict = {}
+        self._cache: dict = {}
 
     def _ok(self, a: Vec, t: Vec, spacing: int) -> bool:
         if (spacing, abs(t[2] - a[2])) not in self.allowed:
@@ -74,7 +82,68 @@ class MoveSet:
         w = self.world
         return w.can_stand(t) and w.body_clear(a, t)
 
+    def _candidates(self, h: int, d: int, rz: int):
+        """Every move of a swing foot at spacing d and level rz (relative to the anchor) along
+        heading h that the robot model allows, as offsets from the anchor (static part)."""
+        hx, hy = DIRS[h]
+        rows = []  # (dx, dy, dz, kind, new heading, spacing)
+        sx, sy = d * hx, d * hy
+        for k in (-2, -1, 1, 2):
+            nd = d + k
+            if nd >= 1:
+                rows.append(
+                    (
+                        sx + k * hx,
+                        sy + k * hy,
+                        rz,
+                        "MOVE_STEP_FULL" if abs(k) == 2 else "MOVE_STEP_HALF",
+                        h,
+                        nd,
+                    )
+                )
+        for k in (-2, -1, 0, 1, 2):
+            nd = d + k
+            if nd < 1:
+                continue
+            for dz in range(1, self.max_climb + 1):
+                rows.append((sx + k * hx, sy + k * hy, rz + dz, "MOVE_CLIMB_UP", h, nd))
+                rows.append((sx + k * hx, sy + k * hy, rz - dz, "MOVE_CLIMB_DOWN", h, nd))
+        for sgn, kind in ((1, "MOVE_TURN_LEFT"), (-1, "MOVE_TURN_RIGHT")):
+            rx, ry = _rot((hx, hy), sgn)
+            nh = DIRS.index((rx, ry))
+            rows.append((rx * d, ry * d, rz, kind, nh, d))
+            for nd in self.spacings:
+                for dz in range(1, self.max_climb + 1):
+                    rows.append((rx * nd, ry * nd, rz + dz, "MOVE_TURN_CLIMB_UP", nh, nd))
+                    rows.append((rx * nd, ry * nd, rz - dz, "MOVE_TURN_CLIMB_DOWN", nh, nd))
+        rows = [r for r in rows if (r[5], abs(r[2])) in self.allowed]
+        off = np.array([r[:3] for r in rows], dtype=np.int64).reshape(-1, 3)
+        kinds = [r[3] for r in rows]
+        cost = np.array([self.cost[k] for k in kinds])
+        nh = np.array([r[4] for r in rows], dtype=np.int64)
+        sp = np.array([r[5] for r in rows], dtype=np.int64)
+        return off, kinds, cost, nh, sp
+
     def successors(self, pose: Pose):
+        """Successor moves of `pose`, cached until the world changes near it."""
+        a, b = pose
+        w = self.world
+        x0, x1 = min(a[0], b[0]) - 6, max(a[0], b[0]) + 6
+        y0, y1 = min(a[1], b[1]) - 6, max(a[1], b[1]) + 6
+        got = self._cache.get(pose)
+        if got is not None and got[0] >= w.stamp(x0, x1, y0, y1):
+            return got[1]
+        out = self._successors(pose)
+        if len(self._cache) > 400_000:
+            self._cache.clear()
+        self._cache[pose] = (w.version, out)
+        return out
+
+    def _successors(self, pose: Pose):
+        w = self.world
+        stand = w.stand
+        smax = stand.shape
+        out = []
         for swing in (FOOT_A, FOOT_B):
             s = pose[swing]
             a = pose[1 - swing]
@@ -82,39 +151,54 @@ class MoveSet:
             if found is None:
                 continue
             h, d = found
-            hx, hy = DIRS[h]
-            # steps and climbs along the heading
-            for k in (-2, -1, 1, 2):
-                nd = d + k
-                if nd < 1:
-                    continue
-                t = (s[0] + k * hx, s[1] + k * hy, s[2])
-                if self._ok(a, t, nd):
-                    yield self._mk(pose, swing, "MOVE_STEP_FULL" if abs(k) == 2 else "MOVE_STEP_HALF", t)
-            for k in (-2, -1, 0, 1, 2):
-                nd = d + k
-                if nd < 1:
-                    continue
-                for dz in range(1, self.max_climb + 1):
-                    for sgn, kind in ((1, "MOVE_CLIMB_UP"), (-1, "MOVE_CLIMB_DOWN")):
-                        t = (s[0] + k * hx, s[1] + k * hy, s[2] + sgn * dz)
-                        if t[2] >= 0 and self._ok(a, t, nd):
-                            yield self._mk(pose, swing, kind, t)
-            # turns and turn-and-climbs
-            for sgn, kind, ckind in (
-                (1, "MOVE_TURN_LEFT", "MOVE_TURN_CLIMB_"),
-                (-1, "MOVE_TURN_RIGHT", "MOVE_TURN_CLIMB_"),
-            ):
-                rx, ry = _rot((hx, hy), sgn)
-                t = (a[0] + rx * d, a[1] + ry * d, s[2])
-                if self._ok(a, t, d):
-                    yield self._mk(pose, swing, kind, t)
-                for nd in self.spacings:
-                    for dz in range(1, self.max_climb + 1):
-                        for zs, suffix in ((1, "UP"), (-1, "DOWN")):
-                            t = (a[0] + rx * nd, a[1] + ry * nd, s[2] + zs * dz)
-                            if t[2] >= 0 and self._ok(a, t, nd):
-                                yield self._mk(pose, swing, ckind + suffix, t)
+            key = (h, d, s[2] - a[2])
+            tpl = self._tpl.get(key)
+            if tpl is None:
+                tpl = self._tpl[key] = self._candidates(*key)
+            off, kinds, cost, nh, sp = tpl
+            if not len(off):
+                continue
+            t = off + np.asarray(a)
+            ok = (t[:, 0] >= 0) & (t[:, 0] < smax[0]) & (t[:, 1] >= 0) & (t[:, 1] < smax[1])
+            ok &= (t[:, 2] >= 0) & (t[:, 2] < smax[2])
+            idx = np.nonzero(ok)[0]
+            if not len(idx):
+                continue
+            tt = t[idx]
+            good = stand[tt[:, 0], tt[:, 1], tt[:, 2]]
+            idx = idx[good]
+            if not len(idx):
+                continue
+            # body between the feet for spacings above 2
+            far = sp[idx] > 2
+            if far.any():
+                fi = idx[far]
+                ft = t[fi]
+                n = sp[fi]
+                top = np.maximum(ft[:, 2], a[2])
+                alongx = np.array([DIRS[v][0] != 0 for v in nh[fi].tolist()])
+                clear = np.ones(len(fi), dtype=bool)
+                for ax, arr, lat in ((0, w.bx, a[1]), (1, w.by, a[0])):
+                    m = alongx if ax == 0 else ~alongx
+                    if not m.any():
+                        continue
+                    tax = ft[m, ax]
+                    first = np.where(tax > a[ax], a[ax] + 1, tax + 1) + 1  # padded cell index
+                    if ax == 0:
+                        c1 = arr[first, lat, top[m]]
+                        c2 = arr[np.minimum(first + 1, arr.shape[0] - 1), lat, top[m]]
+                    else:
+                        c1 = arr[lat, first, top[m]]
+                        c2 = arr[lat, np.minimum(first + 1, arr.shape[1] - 1), top[m]]
+                    clear[m] = c1 & (c2 | (n[m] < 4))
+                keep = np.ones(len(idx), dtype=bool)
+                keep[np.nonzero(far)[0]] = clear
+                idx = idx[keep]
+            for i in idx.tolist():
+                tgt = (int(t[i, 0]), int(t[i, 1]), int(t[i, 2]))
+                new = (tgt, pose[1]) if swing == FOOT_A else (pose[0], tgt)
+                out.append((Move(swing, kinds[i], tgt, float(cost[i])), new))
+        return out
 
     def _mk(self, pose: Pose, swing: int, kind: str, t: Vec):
         new = (t, pose[1]) if swing == FOOT_A else (pose[0], t)
@@ -129,6 +213,8 @@ def search(
     radius: float,
     bound: int | None = None,
     blocked: Callable[[Pose], bool] | None = None,
+    weight: float = HEURISTIC_WEIGHT,
+    seeds: list[tuple[Pose, float]] | None = None,
 ) -> SearchResult:
     """Cheapest move sequence from `start` to a pose with is_goal(pose).
 
@@ -140,6 +226,7 @@ def search(
         nx, ny, nz = moves.world.shape
         bound = max(200_000, 4 * (nx + 1) * (ny + 1) * 4)
     tmin = min(moves.cost.values())
+    per_voxel = tmin / 2.0 * weight
     tx, ty, tz = target
 
     def h(p: Pose) -> float:
@@ -147,18 +234,26 @@ def search(
         for f in p:
             dist = abs(f[0] - tx) + abs(f[1] - ty) + abs(f[2] - tz) - radius
             best = min(best, dist)
-        return max(0.0, best) / 2.0 * tmin
+        return max(0.0, best) * per_voxel
 
     if is_goal(start):
-        return SearchResult([], 0)
+        return SearchResult([], 0, seed=start)
     counter = 0
-    open_heap: list = [(h(start), 0.0, counter, start)]
+    open_heap: list = [(h(start), 0.0, counter, start)]  # ties: deeper first
     g = {start: 0.0}
+    # Extra starts (poses already known to be reachable at a cost: the last trip's way out), so
+    # a search can leave from the best of them (multi-source A*).
+    for pose, cost in seeds or ():
+        if cost < g.get(pose, math.inf):
+            g[pose] = cost
+            counter += 1
+            heapq.heappush(open_heap, (cost + h(pose), -cost, counter, pose))
     parent: dict[Pose, tuple[Pose, Move]] = {}
     closed: set[Pose] = set()
     expanded = 0
     while open_heap:
-        _, gc, _, pose = heapq.heappop(open_heap)
+        _, neg_g, _, pose = heapq.heappop(open_heap)
+        gc = -neg_g
         if pose in closed:
             continue
         if is_goal(pose):
@@ -169,7 +264,7 @@ def search(
                 path.append((mv, p))
                 p = prev
             path.reverse()
-            return SearchResult(path, expanded, cost_s=gc)
+            return SearchResult(path, expanded, cost_s=gc, seed=p)
         closed.add(pose)
         expanded += 1
         if expanded >= bound:
@@ -182,5 +277,5 @@ def search(
                 g[nxt] = ng
                 parent[nxt] = (pose, mv)
                 counter += 1
-                heapq.heappush(open_heap, (ng + h(nxt), ng, counter, nxt))
+                heapq.heappush(open_heap, (ng + h(nxt), -ng, counter, nxt))
     return SearchResult(None, expanded)

@@ -40,6 +40,20 @@ from .stairs import Stair
 from .timing import pick_cost_s
 
 INF = math.inf
+# The way home is first searched directly with this small bound (cheap near the feed); past it
+# the robot goes back along its way out (a fallback, never a failure: not a reported bound).
+DIRECT_HOME_BOUND = 600
+EXACT_BOUND = 1500
+REVERSE = {
+    "MOVE_STEP_FULL": "MOVE_STEP_FULL",
+    "MOVE_STEP_HALF": "MOVE_STEP_HALF",
+    "MOVE_TURN_LEFT": "MOVE_TURN_RIGHT",
+    "MOVE_TURN_RIGHT": "MOVE_TURN_LEFT",
+    "MOVE_CLIMB_UP": "MOVE_CLIMB_DOWN",
+    "MOVE_CLIMB_DOWN": "MOVE_CLIMB_UP",
+    "MOVE_TURN_CLIMB_UP": "MOVE_TURN_CLIMB_DOWN",
+    "MOVE_TURN_CLIMB_DOWN": "MOVE_TURN_CLIMB_UP",
+}
 
 
 @dataclass
@@ -70,6 +84,8 @@ class RobotRun:
     t: float = 0.0
     timeline: list[Action] = field(default_factory=list)
     trips: int = 0
+    last_out: list = field(default_factory=list)  # (pose, move) from home to the last trip's first placement
+    next_out: list = field(default_factory=list)
     placed: int = 0
     stair_placed: int = 0
 
@@ -164,9 +180,24 @@ class Scheduler:
         radius = m.reach_max * 1.5
         return is_goal, (cx, cy, float(top)), radius
 
-    def _search(self, r: RobotRun, start: Pose, is_goal, target, radius):
-        res = search(self.moves, start, is_goal, target, radius, blocked=self._blocked_for(r.index))
+    def _search(self, r: RobotRun, start: Pose, is_goal, target, radius, seeds=None):
+        blocked = self._blocked_for(r.index)
+        # Plain A* (optimal) while it is cheap; past EXACT_BOUND expansions, weighted A*.
+        res = search(
+            self.moves,
+            start,
+            is_goal,
+            target,
+            radius,
+            blocked=blocked,
+            seeds=seeds,
+            weight=1.0,
+            bound=EXACT_BOUND,
+        )
         self.expanded += res.expanded
+        if res.bound_hit:
+            res = search(self.moves, start, is_goal, target, radius, blocked=blocked, seeds=seeds)
+            self.expanded += res.expanded
         return res
 
     # --- one trip --------------------------------------------------------------------------
@@ -185,8 +216,12 @@ class Scheduler:
             t += dur
             pose = new_pose
 
+        trail: list[tuple[Pose, Move | None]] = [(pose, None)]
+        out_trail: list = []
+
         def walk(path: list[tuple[Move, Pose]]):
             for mv, nxt in path:
+                trail.append((nxt, mv))
                 add("release", m.duration_s("release"), pose, stable=True, foot=mv.swing)
                 key = {
                     "MOVE_TURN_LEFT": "turn",
@@ -207,7 +242,21 @@ class Scheduler:
         add("grip", m.duration_s("grip"), pose, foot=FOOT_A)
         for k, bid in enumerate(blocks, start=1):
             is_goal, target, radius = self._goal_for_block(bid)
-            res = self._search(r, pose, is_goal, target, radius)
+            seeds, seed_at = None, {}
+            if k == 1 and r.last_out:
+                # the last trip's way out, as far as it is still valid, as extra starts
+                cost, seeds = 0.0, []
+                for i in range(1, len(r.last_out)):
+                    p, mv = r.last_out[i]
+                    if not self.world.valid_stance(p[0], p[1]):
+                        break
+                    cost += mv.cost_s
+                    seeds.append((p, cost))
+                    seed_at[p] = i
+            res = self._search(r, pose, is_goal, target, radius, seeds)
+            if res.path is not None and res.seed in seed_at:
+                j = seed_at[res.seed]
+                res.path = [(mv, p) for p, mv in r.last_out[1 : j + 1]] + res.path
             if res.path is None:
                 why = "no stance within reach of it" if not res.bound_hit else "search bound hit"
                 return fail(bid, f"unreachable: {why} ({res.expanded} states expanded)", res.bound_hit)
@@ -218,19 +267,54 @@ class Scheduler:
             add("grip", m.duration_s("grip"), pose, foot=FOOT_A)
             self.world.solidify(self.a.cells[bid])
             placed.append(bid)
+            if k == 1:
+                out_trail = list(trail)
         if go_home and pose != r.home:
+            # Back along the way out: A* to the nearest pose of this trip's trail that is still a
+            # valid stance (with every pose before it), then the trail reversed.
+            valid = 0
+            for i in range(1, len(trail)):
+                p = trail[i][0]
+                if not self.world.valid_stance(p[0], p[1]):
+                    break
+                valid = i
+            goals = {trail[i][0]: i for i in range(valid + 1)}
+
+            def on_trail(p: Pose) -> bool:
+                return p in goals
+
             home = r.home
-
-            def at_home(p: Pose) -> bool:
-                return p == home
-
-            res = self._search(r, pose, at_home, tuple(float(v) for v in home[1]), 0.0)
+            res = search(
+                self.moves,
+                pose,
+                lambda p: p == home,
+                tuple(float(v) for v in home[1]),
+                0.0,
+                bound=DIRECT_HOME_BOUND,
+                blocked=self._blocked_for(r.index),
+            )
+            self.expanded += res.expanded
+            if res.path is None:
+                aim = trail[valid][0][1]
+                res = self._search(r, pose, on_trail, tuple(float(v) for v in aim), 0.0)
+            elif res.path:
+                goals = {}
+            if res.path is not None and goals:
+                j = goals[res.path[-1][1] if res.path else pose]
+                back = list(res.path)
+                for i in range(j, 0, -1):
+                    mv = trail[i][1]
+                    prev = trail[i - 1][0]
+                    kind = REVERSE[mv.kind]
+                    back.append((Move(mv.swing, kind, prev[mv.swing], self.moves.cost[kind]), prev))
+                res.path = back
             if res.path is None:
                 why = "search bound hit" if res.bound_hit else "no way back down"
                 return fail(
                     blocks[-1], f"robot cannot return to its feed after placing it: {why}", res.bound_hit
                 )
             walk(res.path)
+        r.next_out = out_trail
         return acts
 
     # --- time placement --------------------------------------------------------------------
@@ -340,46 +424,40 @@ class Scheduler:
         return shift, syncs
 
     # --- commit ----------------------------------------------------------------------------
-    def commit(self, r: RobotRun, acts: list[Action], shift: float, syncs: list[tuple[int, float]]):
-        start = r.t + shift
-        # rendezvous: each token is at our trip start; the other robot's at its first stable
-        # boundary at or after max(awaited time, our arrival), so it never waits for us
-        wait_until = start
-        tokens = []
-        for o, tau in syncs:
+    def _plan_syncs(self, r: RobotRun, syncs: list[tuple[int, float]]):
+        """Where each token goes, in order: [(other, index in its timeline or None, release time)]
+        and the time the last one releases. Our tokens sit one after another at our trip start,
+        so we reach each when the one before releases; the other party's token is at its first
+        stable boundary at or after max(awaited time, our arrival), so it never waits for us (or,
+        when its timeline ends earlier, at its end, where it waits for us)."""
+        cur = r.t
+        out = []
+        for o, tau in sorted(syncs, key=lambda s: s[1]):
             other = self.robots[o]
-            when = max(tau, r.t)
-            i = self._boundary(other, when)
+            i = self._boundary(other, max(tau, cur))
+            release = max(other.t, cur) if i is None else other.timeline[i].t0
+            out.append((o, i, release))
+            cur = max(cur, release)
+        return out, cur
+
+    def commit(self, r: RobotRun, acts: list[Action], shift: float, syncs: list[tuple[int, float]]):
+        placed_syncs, release = self._plan_syncs(r, syncs)
+        arrival = r.t
+        for o, i, t_o in placed_syncs:
+            other = self.robots[o]
             token = self.next_token
             self.next_token += 1
-            if i is None:  # the other robot's timeline ends earlier: it waits at its end for us
-                t_o = max(other.t, r.t)
+            if i is None:
                 other.timeline.append(Action("wait", t_o, t_o, other.pose, token=token, stable=True))
                 other.t = t_o
-                wait_until = max(wait_until, t_o)
-                self.last_sync[(r.index, o)] = t_o
             else:
-                t_o = other.timeline[i].t0
-                other.timeline.insert(
-                    i,
-                    Action(
-                        "wait",
-                        t_o,
-                        t_o,
-                        other.timeline[i - 1].pose if i else other.home,
-                        token=token,
-                        stable=True,
-                    ),
-                )
-                wait_until = max(wait_until, t_o)
-                self.last_sync[(r.index, o)] = t_o
-            self.last_sync[(o, r.index)] = max(self.last_sync.get((o, r.index), -1.0), r.t)
-            tokens.append(token)
-        if wait_until > start:
-            # the rendezvous is later than the shift: re-check is done by the caller loop
-            shift = wait_until - r.t
-        for token in tokens:
-            r.timeline.append(Action("wait", r.t, r.t, r.pose, token=token, stable=True))
+                pose = other.timeline[i - 1].pose if i else other.home
+                other.timeline.insert(i, Action("wait", t_o, t_o, pose, token=token, stable=True))
+            self.last_sync[(r.index, o)] = t_o
+            self.last_sync[(o, r.index)] = max(self.last_sync.get((o, r.index), -1.0), arrival)
+            r.timeline.append(Action("wait", arrival, arrival, r.pose, token=token, stable=True))
+            arrival = max(arrival, t_o)
+        shift = max(shift, release - r.t)
         base = r.t + shift
         ivs = self._intervals(acts, r.pose, base) if len(self.robots) > 1 else []
         for act in acts:
@@ -408,6 +486,7 @@ class Scheduler:
             r.t = acts[-1].t1
             r.pose = acts[-1].pose
         r.trips += 1
+        r.last_out = r.next_out
 
     def prune(self) -> None:
         """Drop reservations that end before every robot's clock (they can never conflict)."""
@@ -562,13 +641,8 @@ class Scheduler:
         return True
 
     def _rendezvous(self, r: RobotRun, syncs: list[tuple[int, float]]) -> float:
-        """Latest time the other parties of `syncs` reach their tokens."""
-        out = r.t
-        for o, tau in syncs:
-            other = self.robots[o]
-            i = self._boundary(other, max(tau, r.t))
-            out = max(out, max(other.t, r.t) if i is None else other.timeline[i].t0)
-        return out
+        """When the last of the trip's tokens releases."""
+        return self._plan_syncs(r, syncs)[1]
 
 
 def pick_time(model: RobotModel, n: int) -> float:

@@ -49,7 +49,14 @@ class World:
         self.support = np.zeros((nx + 2, ny + 2, nz + 1), dtype=bool)  # [.., k] = solid at k-1
         self.support[1:-1, 1:-1, 0] = True  # the floor
         self.stand = np.zeros((nx + 1, ny + 1, nz + 1), dtype=bool)
+        # Body-between tests: BX[px, vy, z] = padded cell column px, lateral cells vy-1 and vy,
+        # free from level z up `clearance` cells (for stances along x); BY likewise along y.
+        self.bx = np.zeros((nx + 2, ny + 1, nz + 1), dtype=bool)
+        self.by = np.zeros((nx + 1, ny + 2, nz + 1), dtype=bool)
         self.version = 0
+        # Change stamps of 8x8-vertex tiles: caches keyed by a region check them (astar.MoveSet).
+        self.tile = 8
+        self.tile_ver = np.zeros(((nx + 1) // self.tile + 1, (ny + 1) // self.tile + 1), dtype=np.int64)
         self._update(0, nx + 1, 0, ny + 1)
 
     # --- updates ---------------------------------------------------------------------------
@@ -66,7 +73,24 @@ class World:
         for k in range(1, self.c):
             clear &= fr[:, :, k : nz + 1 + k]
         self.stand[x0:x1, y0:y1, :] = sup & clear
+        # column frees on padded cells [x0, x1+1) x [y0, y1+1)
+        cf = self.free[x0 : x1 + 1, y0 : y1 + 1, : nz + 1].copy()
+        for k in range(1, self.c):
+            cf &= self.free[x0 : x1 + 1, y0 : y1 + 1, k : nz + 1 + k]
+        self.bx[x0 : x1 + 1, y0:y1, :] = cf[:, :-1] & cf[:, 1:]
+        self.by[x0:x1, y0 : y1 + 1, :] = cf[:-1, :] & cf[1:, :]
         self.version += 1
+        t = self.tile
+        self.tile_ver[max(x0 - 1, 0) // t : x1 // t + 1, max(y0 - 1, 0) // t : y1 // t + 1] = self.version
+
+    def stamp(self, x0: int, x1: int, y0: int, y1: int) -> int:
+        """Latest change stamp of the tiles covering vertices x0..x1, y0..y1."""
+        t = self.tile
+        return int(
+            self.tile_ver[max(x0, 0) // t : max(x1, 0) // t + 1, max(y0, 0) // t : max(y1, 0) // t + 1].max(
+                initial=0
+            )
+        )
 
     def _touch(self, cells: np.ndarray) -> None:
         lo, hi = cells.min(axis=0), cells.max(axis=0)
