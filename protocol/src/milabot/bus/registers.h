@@ -12,7 +12,7 @@
 // FAULT_CODE, FAULT_BITS at 0x10-0x13), then the kind's block from 0x14 whose first registers are
 // its present state, so ONE read from 0x10 returns status + faults + mode + state:
 //   joint   READ 0x10 len 18: STATUS..SUPPLY_VOLTAGE (mode, position, velocity, current, ...)
-//   gripper READ 0x10 len 13: STATUS..SERVO_US (state, pot counts, per mille, servo pulse)
+//   gripper READ 0x10 len 11: STATUS..SERVO_US (state, pot counts, per mille, servo pulse)
 // Writes that belong together are adjacent: joint TARGET_POSITION + MOVE_DURATION_MS (6 bytes);
 // gripper COMMAND + UNLOCK (+ HOLD_ANGLE_US) so the foot unlock rides in the same frame.
 //
