@@ -90,6 +90,7 @@ def main() -> int:
             "master_wifi",
             "--json",
         ],
+        check=False,
         capture_output=True,
         text=True,
     )
