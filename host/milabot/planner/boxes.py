@@ -38,23 +38,25 @@ def box_structure(nx: int, ny: int, nz: int) -> Structure:
         tall = k + 2 <= nz
         names = _TALL + _FLAT if tall else _FLAT
         pref = layer % 2
-        for j in range(ny):
-            for i in range(nx):
-                if taken[i, j, k]:
+        for kk, j, i in (
+            (kk, j, i) for kk in range(k, k + (2 if tall else 1)) for j in range(ny) for i in range(nx)
+        ):
+            if True:
+                if taken[i, j, kk]:
                     continue
-                for name in names:
+                for name in names if kk == k else _FLAT:
                     t = BLOCK_TYPES[name]
                     done = False
                     for rot in (pref, 1 - pref):
                         ex, ey = (t.size_x, t.size_y) if rot == 0 else (t.size_y, t.size_x)
                         ez = t.layers
-                        if i + ex > nx or j + ey > ny or k + ez > nz:
+                        if i + ex > nx or j + ey > ny or kk + ez > nz:
                             continue
-                        if taken[i : i + ex, j : j + ey, k : k + ez].any():
+                        if taken[i : i + ex, j : j + ey, kk : kk + ez].any():
                             continue
                         bid = len(blocks) + 1
-                        taken[i : i + ex, j : j + ey, k : k + ez] = True
-                        owner[i : i + ex, j : j + ey, k : k + ez] = bid
+                        taken[i : i + ex, j : j + ey, kk : kk + ez] = True
+                        owner[i : i + ex, j : j + ey, kk : kk + ez] = bid
                         below = set()
                         if k > 0:
                             below = {int(v) for v in np.unique(owner[i : i + ex, j : j + ey, k - 1]) if v > 0}

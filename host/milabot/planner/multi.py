@@ -142,12 +142,18 @@ class Scheduler:
         if not others:
             return None
 
+        xs = [c[0] for c in others]
+        ys = [c[1] for c in others]
+        box = (min(xs) - 6, max(xs) + 6, min(ys) - 6, max(ys) + 6)
+        clr = self.model.foot_clearance
+
         def blocked(p: Pose) -> bool:
-            for f in p:
-                for c in ((f[0] - 1, f[1] - 1), (f[0], f[1] - 1), (f[0] - 1, f[1]), (f[0], f[1])):
-                    if c in others:
-                        return True
-            return False
+            a, b = p
+            if max(a[0], b[0]) < box[0] or min(a[0], b[0]) > box[1]:
+                return False
+            if max(a[1], b[1]) < box[2] or min(a[1], b[1]) > box[3]:
+                return False
+            return any((c[0], c[1]) in others for c in body_cells(a, b, clr))
 
         return blocked
 
@@ -522,6 +528,14 @@ class Scheduler:
             ids.append(b.id)
         return ids
 
+    def _queue_stairs(self, r: RobotRun) -> None:
+        """Raise r's stair one step: its new blocks go after the stair blocks already queued
+        (they rest on them) and before the structure blocks."""
+        new = self.add_stair_blocks(r)
+        stairs = [q for q in r.queue if self.a.blocks[q].role == ROLE_STAIR]
+        rest = [q for q in r.queue if self.a.blocks[q].role != ROLE_STAIR]
+        r.queue = stairs + new + rest
+
     def cell_block_or_planned(self, bottom: np.ndarray, z: int) -> set[int]:
         out = set()
         for c in bottom:
@@ -593,7 +607,7 @@ class Scheduler:
             if st is not None and not is_stair:
                 want = needed_top(r, trip, not go_home)
                 if st.top < min(want, st.max_top):
-                    r.queue[:0] = self.add_stair_blocks(r)
+                    self._queue_stairs(r)
                     continue
             acts = self.plan_trip(r, trip, go_home)
             if isinstance(acts, TripFailure):
@@ -602,7 +616,7 @@ class Scheduler:
                 n = raises.get(acts.block, 0)
                 if st is not None and not is_stair and st.top + 2 <= st.max_top and n < 2:
                     raises[acts.block] = n + 1
-                    r.queue[:0] = self.add_stair_blocks(r)
+                    self._queue_stairs(r)
                     continue
                 self.mark_infeasible(acts.block, acts.reason)
                 continue

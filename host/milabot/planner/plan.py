@@ -183,6 +183,18 @@ def make_plan(
         for j, fi in enumerate(which):
             robot_blocks[int(fi)].append(ids[j])
         robot_feed = list(range(robots))
+    # a together-group goes to one robot (the owner of its first member): it rides in one trip
+    owner_of = {bid: r for r, bl in enumerate(robot_blocks) for bid in bl}
+    for members in a.group_members.values():
+        live = [m for m in members if m in owner_of]
+        if not live:
+            continue
+        keep = owner_of[live[0]]
+        for m in live[1:]:
+            if owner_of[m] != keep:
+                robot_blocks[owner_of[m]].remove(m)
+                robot_blocks[keep].append(m)
+                owner_of[m] = keep
     avoid = set(stair_cols)
     avoid |= {
         (x, y)

@@ -105,8 +105,9 @@ def _supports(a: Analysis) -> None:
                 a.infeasible[i] = f"rests only on blocks that cannot be built ({sorted(below)[0]})"
             else:
                 a.infeasible[i] = "floating: nothing below it and no supported block beside it"
-    # Overhangs deeper than one block hold only together: a lateral chain of overhangs that is
-    # anchored at both ends (a bridge) goes in as one group; a dangling one is infeasible.
+    # A lateral chain of overhangs anchored at both ends (a bridge, like a bench seat closing
+    # between two legs) holds only once closed: it goes in as one together-group. A chain
+    # anchored at one end holds one block out (a cantilever); deeper blocks are infeasible.
     seen: set[int] = set()
     gid = 0
     for i in ids:
@@ -124,14 +125,12 @@ def _supports(a: Analysis) -> None:
                     queue.append(n)
         anchors = [j for j in comp if any(a.depth.get(n, -1) == 0 for n in a.lateral[j])]
         deep = [j for j in comp if a.depth[j] > 1]
-        if not deep:
-            continue
-        if len(anchors) >= 2:
+        if len(comp) >= 2 and len(anchors) >= 2:
             gid += 1
             a.group_members[gid] = sorted(comp)
             for j in comp:
                 a.groups[j] = gid
-        else:
+        elif deep:
             for j in deep:
                 a.infeasible[j] = (
                     f"overhang {a.depth[j]} blocks out from any support (at most 1, or a bridge)"
