@@ -44,8 +44,12 @@ def test_box_blocker():
     s = box_structure(4, 4, 4)
     assert [b.type for b in s.blocks] == ["4x2x2"] * 4
     assert [b.rotation for b in s.blocks] == [0, 0, 1, 1]  # layers cross
-    s = box_structure(5, 3, 3)
-    assert s.grid.count == 45 and sum(b.block_type.voxels for b in s.blocks) == 45
+    from milabot.planner.sequence import analyse
+
+    for only in (None, "1x1", "2x2x2", "4x2x2"):
+        s = box_structure(5, 3, 3, only=only)
+        assert s.grid.count == 45 and sum(b.block_type.voxels for b in s.blocks) == 45
+        assert analyse(s).infeasible == {}  # no overlaps, nothing floating
     with pytest.raises(MilabotError, match="4x4"):
         parse_box("4x4")
 

@@ -27,7 +27,11 @@ def parse_box(text: str) -> tuple[int, int, int]:
     return dims  # type: ignore[return-value]
 
 
-def box_structure(nx: int, ny: int, nz: int) -> Structure:
+def box_structure(nx: int, ny: int, nz: int, only: str | None = None) -> Structure:
+    """The box blocked hierarchically, or (`only`) with one block type where it fits and unit
+    voxels ("1x1") for what it leaves."""
+    if only is not None and only not in BLOCK_TYPES:
+        raise MilabotError(f"unknown block type {only!r}")
     filled = np.ones((nx, ny, nz), dtype=bool)
     taken = np.zeros_like(filled)
     owner = np.full(filled.shape, -1, dtype=np.int64)
@@ -37,6 +41,10 @@ def box_structure(nx: int, ny: int, nz: int) -> Structure:
     while k < nz:
         tall = k + 2 <= nz
         names = _TALL + _FLAT if tall else _FLAT
+        if only is not None:
+            fits = BLOCK_TYPES[only].layers == 1 or tall
+            names = ((only,) if fits else ()) + ("1x1",)
+        flat = _FLAT if only is None else ((only,) if BLOCK_TYPES[only].layers == 1 else ()) + ("1x1",)
         pref = layer % 2
         for kk, j, i in (
             (kk, j, i) for kk in range(k, k + (2 if tall else 1)) for j in range(ny) for i in range(nx)
@@ -44,7 +52,7 @@ def box_structure(nx: int, ny: int, nz: int) -> Structure:
             if True:
                 if taken[i, j, kk]:
                     continue
-                for name in names if kk == k else _FLAT:
+                for name in names if kk == k else flat:
                     t = BLOCK_TYPES[name]
                     done = False
                     for rot in (pref, 1 - pref):
@@ -58,9 +66,10 @@ def box_structure(nx: int, ny: int, nz: int) -> Structure:
                         taken[i : i + ex, j : j + ey, kk : kk + ez] = True
                         owner[i : i + ex, j : j + ey, kk : kk + ez] = bid
                         below = set()
-                        if k > 0:
-                            below = {int(v) for v in np.unique(owner[i : i + ex, j : j + ey, k - 1]) if v > 0}
-                        blocks.append(Block(bid, name, (i, j, k), rot % 2, rests_on=sorted(below)))
+                        if kk > 0:
+                            under = owner[i : i + ex, j : j + ey, kk - 1]
+                            below = {int(v) for v in np.unique(under) if v > 0}
+                        blocks.append(Block(bid, name, (i, j, kk), rot % 2, rests_on=sorted(below)))
                         done = True
                         break
                     if done:
