@@ -154,3 +154,13 @@ def test_sync_points_release_once_every_party_waits():
 def test_rejects_non_websocket_urls():
     with pytest.raises(MilabotError, match="must start with ws://"):
         RobotLink("http://robot", KEY)
+
+
+def test_macs_match_the_shared_vectors():
+    import json
+    from pathlib import Path
+
+    v = json.loads((Path(__file__).resolve().parents[2] / "protocol/vectors/host_auth.json").read_text())
+    key, nonce, client = (bytes.fromhex(v[k]) for k in ("key", "nonce", "client_nonce"))
+    assert protocol.client_mac(key, nonce, client).hex() == v["client_mac"]
+    assert protocol.robot_mac(key, client, nonce).hex() == v["robot_mac"]

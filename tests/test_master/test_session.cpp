@@ -1,5 +1,9 @@
 // The host-protocol session: authentication, message checks, telemetry, resume after a drop.
 #include <gtest/gtest.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include <string>
 
 #include "config_store.h"
 #include "rig.h"
@@ -345,6 +349,58 @@ TEST(Session, ProvisioningOnlyOverSerialAndTheKeyIsStored) {
   memcpy(p.body.provision.key.bytes, kKey, 32);
   rig.send(p);  // the Wi-Fi session has no provisioning sink
   EXPECT_EQ(rig.last().body.error.code, milabot_v1_ErrorCode_ERROR_BAD_STATE);
+}
+
+}  // namespace
+}  // namespace test
+}  // namespace milabot
+
+namespace milabot {
+namespace test {
+namespace {
+
+std::string vector_text() {
+  const char* root = getenv("MILABOT_SOURCE_DIR");
+  if (root == nullptr) return "";
+  FILE* f = fopen((std::string(root) + "/protocol/vectors/host_auth.json").c_str(), "rb");
+  if (f == nullptr) return "";
+  std::string text;
+  char buf[512];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), f)) > 0) text.append(buf, n);
+  fclose(f);
+  return text;
+}
+
+// The hex string of `key` after `from` in the vector file.
+std::vector<uint8_t> hex_field(const std::string& text, const std::string& key, size_t from = 0) {
+  const size_t k = text.find("\"" + key + "\"", from);
+  if (k == std::string::npos) return {};
+  const size_t q = text.find('"', text.find(':', k)) + 1;
+  std::vector<uint8_t> out;
+  for (size_t i = q; text[i] != '"'; i += 2) {
+    out.push_back(static_cast<uint8_t>(strtoul(text.substr(i, 2).c_str(), nullptr, 16)));
+  }
+  return out;
+}
+
+TEST(Auth, MacsMatchTheSharedVectors) {
+  const std::string text = vector_text();
+  ASSERT_FALSE(text.empty()) << "protocol/vectors/host_auth.json";
+  const auto key = hex_field(text, "key"), nonce = hex_field(text, "nonce");
+  const auto client = hex_field(text, "client_nonce");
+  EXPECT_EQ(mac_of(key.data(), key.size(), "milabot-auth-v1", nonce.data(), client.data()),
+            hex_field(text, "client_mac"));
+  EXPECT_EQ(mac_of(key.data(), key.size(), "milabot-robot-v1", client.data(), nonce.data()),
+            hex_field(text, "robot_mac"));
+  // The backend itself: RFC 4231 test case 2.
+  const size_t rfc = text.find("\"rfc4231_case2\":");
+  const auto rkey = hex_field(text, "key", rfc), data = hex_field(text, "data", rfc);
+  master::MbedTlsHmac hmac;
+  const master::ByteSpan part = {data.data(), data.size()};
+  std::vector<uint8_t> out(32);
+  ASSERT_TRUE(hmac.sha256(rkey.data(), rkey.size(), &part, 1, out.data()));
+  EXPECT_EQ(out, hex_field(text, "mac", rfc));
 }
 
 }  // namespace
