@@ -1,0 +1,223 @@
+"""tools/embedded_check.py on tiny synthetic cores in a temporary tree (real cross compilers).
+
+Each case writes firmware/<module>/core/*.cpp and tools/embedded/<module>_image.cpp under tmp_path,
+then runs the check's own check_target() on it with the CPU settings of a real core. Skips only
+when the cross compiler of that CPU is not installed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+import shutil
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _load_check():
+    spec = importlib.util.spec_from_file_location("embedded_check", ROOT / "tools" / "embedded_check.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["embedded_check"] = module  # dataclasses resolve annotations through it
+    spec.loader.exec_module(module)
+    return module
+
+
+ec = _load_check()
+BY_NAME = {t.name: t for t in ec.TARGETS}
+
+HEADER = """\
+#include <stddef.h>
+#include <stdint.h>
+void tiny_step(uint8_t value);
+uint8_t tiny_read(uint8_t index);
+"""
+
+# 300 bytes of zeroed RAM and a buffer from the heap.
+CORE_WITH_HEAP = """\
+#include <stdlib.h>
+#include "tiny.h"
+uint8_t g_buffer[300];
+static uint8_t* g_heap = nullptr;
+void tiny_step(uint8_t value) {
+  if (g_heap == nullptr) g_heap = static_cast<uint8_t*>(malloc(16));
+  g_buffer[value % sizeof g_buffer] = value;
+  if (g_heap != nullptr) g_heap[value % 16] = value;
+}
+uint8_t tiny_read(uint8_t index) { return g_buffer[index % sizeof g_buffer]; }
+"""
+
+# No heap; a 2 KB table nobody calls (the linked image must drop it, the object sum counts it).
+CORE_CLEAN = """\
+#include "tiny.h"
+uint8_t g_buffer[300];
+extern const uint8_t kUnusedTable[2048];
+const uint8_t kUnusedTable[2048] = {1, 2, 3};
+uint8_t tiny_unused(uint16_t i) { return kUnusedTable[i % sizeof kUnusedTable]; }
+void tiny_step(uint8_t value) { g_buffer[value % sizeof g_buffer] = value; }
+uint8_t tiny_read(uint8_t index) { return g_buffer[index % sizeof g_buffer]; }
+"""
+
+IMAGE = """\
+#include "tiny.h"
+namespace {
+inline volatile uint8_t& reg8(uintptr_t address) {
+  return *reinterpret_cast<volatile uint8_t*>(address);
+}
+}  // namespace
+int main() {
+  for (;;) {
+    tiny_step(reg8(0x2000));
+    reg8(0x2001) = tiny_read(reg8(0x2002));
+  }
+}
+"""
+
+
+def make_tree(root: Path, core: str, image: str | None = IMAGE, header: str = HEADER) -> None:
+    core_dir = root / "firmware" / "tiny" / "core"
+    core_dir.mkdir(parents=True)
+    (core_dir / "tiny.h").write_text(header)
+    (core_dir / "tiny.cpp").write_text(core)
+    (root / "protocol" / "src").mkdir(parents=True)
+    (root / "tools" / "embedded").mkdir(parents=True)
+    if image is not None:
+        (root / "tools" / "embedded" / "tiny_image.cpp").write_text(image)
+
+
+def tiny_target(cpu: str, flash_budget: int = 4096, ram_budget: int = 512):
+    real = BY_NAME[cpu]
+    if shutil.which(real.cxx) is None or shutil.which(real.linker or real.cxx) is None:
+        pytest.skip(f"{real.cxx} is not installed")
+    return dataclasses.replace(
+        real,
+        name="tiny",
+        module="tiny",
+        with_nanopb=False,
+        image_extra=(),
+        flash_budget=flash_budget,
+        ram_budget=ram_budget,
+        image_note="",
+    )
+
+
+def run(target, tmp_path: Path):
+    work = tmp_path / "work"
+    work.mkdir()
+    return ec.check_target(target, work, root=tmp_path / "tree")
+
+
+@pytest.mark.parametrize("cpu", ["gripper", "joint_module"])
+def test_heap_symbol_caught_and_array_ram_counted(tmp_path, cpu):
+    target = tiny_target(cpu)
+    make_tree(tmp_path / "tree", CORE_WITH_HEAP)
+    result = run(target, tmp_path)
+    assert not result.ok
+    assert any(
+        p.startswith("references the heap or exceptions: ") and "malloc" in p for p in result.problems
+    ), result.problems
+    # The objects alone: the array and the pointer are .bss of the core.
+    assert result.objects_ram >= 300
+    if result.linked:  # newlib-nano links malloc; avr-libc's needs __heap_end from start files
+        assert result.ram >= 300
+        assert result.sections.get(".bss", 0) >= 300
+
+
+@pytest.mark.parametrize("cpu", ["gripper", "joint_module", "master_wifi"])
+def test_image_counts_the_array_in_static_ram(tmp_path, cpu):
+    target = tiny_target(cpu)
+    make_tree(tmp_path / "tree", CORE_CLEAN)
+    result = run(target, tmp_path)
+    assert result.ok, result.problems
+    assert result.linked
+    assert 300 <= result.ram < 512
+    assert result.sections.get(".bss", 0) + result.sections.get(".sbss", 0) >= 300
+
+
+def test_unused_code_dropped_and_ram_budget_enforced(tmp_path):
+    target = tiny_target("gripper", ram_budget=256)
+    make_tree(tmp_path / "tree", CORE_CLEAN)
+    result = run(target, tmp_path)
+    assert result.linked
+    assert result.objects_flash >= 2048  # the object sum counts the unused table
+    assert result.flash < 2048  # the linked image does not
+    assert result.stub_flash > 0  # main() and reg8 are the image's own
+    assert result.core_flash == result.flash - result.stub_flash
+    assert result.ram >= 300
+    assert result.problems == [f"image RAM {result.ram} B over budget 256 B"]
+    assert not result.ok
+
+
+def test_flash_budget_applies_to_the_core_share(tmp_path):
+    target = tiny_target("gripper", flash_budget=16)
+    make_tree(tmp_path / "tree", CORE_CLEAN)
+    result = run(target, tmp_path)
+    assert result.linked and not result.ok
+    assert result.problems == [f"core flash in the image {result.core_flash} B over budget 16 B"]
+
+
+def test_clean_core_passes(tmp_path):
+    target = tiny_target("gripper")
+    make_tree(tmp_path / "tree", CORE_CLEAN)
+    result = run(target, tmp_path)
+    assert result.ok, result.problems
+    assert result.objects == 1
+
+
+def test_conversion_warning_is_an_error(tmp_path):
+    target = tiny_target("gripper")
+    narrowing = CORE_CLEAN.replace(
+        "g_buffer[value % sizeof g_buffer] = value;", "int wide = value * 3; g_buffer[0] = wide;"
+    )
+    make_tree(tmp_path / "tree", narrowing)
+    result = run(target, tmp_path)
+    assert not result.ok and not result.linked
+    assert "firmware/tiny/core/tiny.cpp does not compile" in result.problems[0]
+    assert "conversion" in result.problems[0]
+
+
+def test_missing_image_and_unresolved_symbol_fail(tmp_path):
+    target = tiny_target("gripper")
+    make_tree(tmp_path / "tree", CORE_CLEAN, image=None)
+    result = run(target, tmp_path)
+    assert not result.ok
+    assert result.problems == ["no link-check image: tools/embedded/tiny_image.cpp"]
+
+    other = tmp_path / "other"
+    other.mkdir()
+    calls_missing = IMAGE.replace("int main() {", "void tiny_missing();\nint main() {\n  tiny_missing();")
+    make_tree(other / "tree", CORE_CLEAN, image=calls_missing)
+    result = run(target, other)
+    assert not result.ok and not result.linked
+    assert result.problems[0].startswith("image does not link")
+    assert "tiny_missing" in result.problems[0]
+
+
+def test_map_contributions_split_flash_and_ram():
+    text = """\
+Discarded input sections
+ .text.gone     0x00000000       0x40 /x/000_core.o
+
+Linker script and memory map
+
+.text           0x00000000      0x120
+ .text          0x00000000       0x20 /x/image_000_tiny_image.o
+ .text._ZN4long4nameEv
+                0x00000020       0x80 /x/000_core.o
+ *fill*         0x000000a0        0x2
+ .text          0x000000a2       0x10 /usr/lib/libgcc.a(_mulsi3.o)
+.data           0x00800000        0x4
+ .data          0x00800000        0x4 /x/000_core.o
+.bss            0x00800004       0x30
+ .bss.g_buffer  0x00800004       0x30 /x/000_core.o
+.comment        0x00000000       0x11
+ .comment       0x00000000       0x11 /x/000_core.o
+"""
+    assert ec.map_contributions(text) == {
+        "image_000_tiny_image.o": (0x20, 0),
+        "000_core.o": (0x80 + 0x4, 0x4 + 0x30),
+        "libgcc.a(_mulsi3.o)": (0x10, 0),
+    }
