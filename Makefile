@@ -46,5 +46,10 @@ embedded-check: setup
 bench: build
 	@set -e; for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b; done
 
+# libFuzzer + ASan/UBSan run of the bus frame decoders (FUZZ_SECONDS, default 30; tools/fuzz_bus.sh).
+.PHONY: fuzz
+fuzz:
+	@bash tools/fuzz_bus.sh $(FUZZ_SECONDS)
+
 clean:
 	rm -rf $(BUILD_DIR)
