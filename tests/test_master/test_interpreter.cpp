@@ -400,3 +400,22 @@ TEST(Interpreter, RandomProgramsNeverBreakTheFootRule) {
 }  // namespace
 }  // namespace test
 }  // namespace milabot
+
+namespace milabot {
+namespace test {
+namespace {
+
+TEST(Interpreter, RefusesAJobWithAJointMissing) {
+  Rig rig;
+  rig.bus_.detach(0x12);
+  for (int i = 0; i < 5; ++i) rig.tick();
+  const milabot_v1_Pose start = standard_start();
+  EXPECT_EQ(rig.submit(1, {grip_step(1, milabot_v1_Foot_FOOT_A)}, true, &start),
+            milabot_v1_ErrorCode_ERROR_BAD_STATE);
+  EXPECT_EQ(rig.interpreter_.state(), master::Interpreter::State::kIdle);
+  EXPECT_NE(rig.interpreter_.fault_bits() & (1u << 2), 0u);
+}
+
+}  // namespace
+}  // namespace test
+}  // namespace milabot

@@ -86,11 +86,13 @@ bool BusManager::configure(Module& m) {
     m.target_valid = true;
     uint8_t target[bus::kJointTargetBlockLen];
     bus::store_u32(target, static_cast<uint32_t>(m.target));
-    bus::store_u16(&target[4], params_.poll_period_ms);
-    if (master_.write(m.address, bus::reg::kJointTargetPosition, target, sizeof(target)) !=
-            Status::kOk ||
-        master_.write_u8(m.address, bus::reg::kJointMode,
-                         static_cast<uint8_t>(bus::JointMode::kClosedLoop)) != Status::kOk) {
+    bus::store_u16(&target[4], 0);
+    // CLOSED_LOOP first: a joint refuses a target in any other mode (docs/joint-module.md);
+    // entering it holds where the joint is, so the target equal to that is no jump.
+    if (master_.write_u8(m.address, bus::reg::kJointMode,
+                         static_cast<uint8_t>(bus::JointMode::kClosedLoop)) != Status::kOk ||
+        master_.write(m.address, bus::reg::kJointTargetPosition, target, sizeof(target)) !=
+            Status::kOk) {
       return false;
     }
   } else {
@@ -177,7 +179,10 @@ void BusManager::poll(uint32_t now_ms) {
       r.reg = bus::reg::kJointTargetPosition;
       r.len = bus::kJointTargetBlockLen;
       bus::store_u32(r.payload, static_cast<uint32_t>(m.target));
-      bus::store_u16(&r.payload[4], params_.poll_period_ms);
+      // MOVE_DURATION_MS = 0: the joint follows the streamed setpoint as fast as its limits allow.
+      // A duration of one poll period would ask its profile to arrive AT REST in 10 ms, which
+      // the real joint refuses (REJECTED) for anything but a tiny step (found by milabot-sim).
+      bus::store_u16(&r.payload[4], 0);
       r.read_reg = bus::reg::kStatus;
       r.read_len = bus::kJointStateBlockLen;
     } else if (m.command != 0) {

@@ -198,7 +198,15 @@ milabot_v1_ErrorCode Interpreter::accept_job(const milabot_v1_Job& chunk, uint32
       *detail = "first chunk needs the full start pose";
       return milabot_v1_ErrorCode_ERROR_BAD_STEP;
     }
-    // Both feet must stand gripped at the start.
+    // Every joint present and healthy, both feet standing gripped.
+    for (uint8_t j = 0; j < kJointCount; ++j) {
+      JointReport r;
+      io_.joint(j, &r);
+      if (!r.present || r.was_reset || r.hard_fault || r.tracking_fault) {
+        *detail = "a joint module is missing, rebooted or faulted";
+        return milabot_v1_ErrorCode_ERROR_BAD_STATE;
+      }
+    }
     for (uint8_t f = 0; f < kFootCount; ++f) {
       GripperReport r;
       io_.foot(f, &r);

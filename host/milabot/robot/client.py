@@ -225,6 +225,11 @@ class JobRunner:
 
     async def _begin(self) -> None:
         st = self.link.status
+        if st.mode == pb.ROBOT_FAULT:
+            raise MilabotError(
+                f"robot {self.name} is in fault (bits 0x{st.fault_bits:x}, last done step "
+                f"{st.last_done_step_id}): it holds; clear the fault and re-plan from its pose"
+            )
         if st.job_active and st.job_id == self.job_id:
             # Resume: the robot has steps up to last_queued; it may have finished more meanwhile.
             self.last_done = max(self.last_done, st.last_done_step_id)
@@ -245,8 +250,6 @@ class JobRunner:
                 f"robot {self.name} no longer has job {self.job_id} (mode {pb.RobotMode.Name(st.mode)}, "
                 f"last done step {st.last_done_step_id}): it faulted or rebooted; re-plan from its pose"
             )
-        if st.mode == pb.ROBOT_FAULT:
-            raise MilabotError(f"robot {self.name} is in fault (bits 0x{st.fault_bits:x}): clear it first")
         self.sent = 0
         await self._fill_window()
         self.started_job = True
