@@ -3,7 +3,7 @@
 import json
 
 import pytest
-from planner_cases import bench, bridge, floating, overhang, staircase
+from test_planner_cases import bench, bridge, floating, overhang, staircase
 
 from milabot.cli import main
 from milabot.errors import MilabotError

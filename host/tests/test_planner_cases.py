@@ -1,4 +1,4 @@
-"""Small hand-checked structures for the planner tests (blocks given by origin and rotation)."""
+"""Small hand-checked structures for the planner tests (no tests here: builders only)."""
 
 from __future__ import annotations
 
