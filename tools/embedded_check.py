@@ -93,8 +93,13 @@ TARGETS = [
     # stay within C++14 and the C headers of avr-libc (no C++ standard library on AVR).
     Target("gripper", "gripper", "AVRxt (ATtiny1624, 16 KB / 2 KB)",
            "avr-g++", "avr-size", "avr-nm",
-           ["-mmcu=avrxmega3", "-std=gnu++14", "-DF_CPU=20000000UL"],
-           flash_budget=8 * 1024, ram_budget=512, skip_protocol=("serial",)),
+           # LTO as PlatformIO's atmelmegaavr builder compiles and links megaTinyCore sketches
+           # (-flto, -fuse-linker-plugin); fat objects keep the heap-symbol check on the objects
+           # working. LTO merges the image into one unit, so the stand-in board's flash cannot be
+           # told apart and is charged to the core (stubs = 0): the budget is conservative.
+           ["-mmcu=avrxmega3", "-std=gnu++14", "-DF_CPU=20000000UL", "-flto", "-ffat-lto-objects"],
+           flash_budget=8 * 1024, ram_budget=512, skip_protocol=("serial",),
+           link_flags=["-flto", "-Os", "-fuse-linker-plugin"]),
     # No libstdc++ for riscv64-unknown-elf here: link with the C driver and picolibc.
     Target("master_wifi", "master_wifi", "RV32IMC (ESP32-C3, 4 MB / 400 KB)",
            "riscv64-unknown-elf-g++", "riscv64-unknown-elf-size", "riscv64-unknown-elf-nm",

@@ -138,7 +138,8 @@ def test_image_counts_the_array_in_static_ram(tmp_path, cpu):
 
 
 def test_unused_code_dropped_and_ram_budget_enforced(tmp_path):
-    target = tiny_target("gripper", ram_budget=256)
+    # ARM: the gripper links with LTO, which merges the image and hides the stubs' share.
+    target = tiny_target("joint_module", ram_budget=256)
     make_tree(tmp_path / "tree", CORE_CLEAN)
     result = run(target, tmp_path)
     assert result.linked
