@@ -12,7 +12,7 @@ APT_PACKAGES=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
   gcc-avr avr-libc binutils-avr
   gcc-riscv64-unknown-elf picolibc-riscv64-unknown-elf
-  valgrind chromium
+  valgrind chromium libboost-dev nlohmann-json3-dev
 )
 
 missing=()
