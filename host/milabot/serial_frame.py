@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .bus.crc import crc16_ccitt  # the one CRC of the project (bus frames and serial frames)
 from .errors import MilabotError
 
 CRC_SIZE = 2
@@ -33,27 +34,6 @@ def cobs_max_encoded(n: int) -> int:
 
 
 MAX_FRAME = cobs_max_encoded(MAX_PAYLOAD + CRC_SIZE) + 1  # delimiter included: 4116
-
-
-def _crc_table() -> tuple[int, ...]:
-    table = []
-    for byte in range(256):
-        crc = byte << 8
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1021) if crc & 0x8000 else (crc << 1)
-        table.append(crc & 0xFFFF)
-    return tuple(table)
-
-
-_CRC_TABLE = _crc_table()
-
-
-def crc16_ccitt(data: bytes, init: int = 0xFFFF) -> int:
-    """CRC-16/CCITT-FALSE: poly 0x1021, init 0xFFFF, no reflection, xorout 0 (check 0x29B1)."""
-    crc, table = init, _CRC_TABLE
-    for byte in data:
-        crc = ((crc << 8) & 0xFFFF) ^ table[(crc >> 8) ^ byte]
-    return crc
 
 
 class FrameError(MilabotError):
