@@ -19,7 +19,7 @@ build: setup
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
 demo: build
-	@$(VENV)/bin/milabot --help
+	@MILABOT_BUILD_DIR=$(abspath $(BUILD_DIR)) $(VENV)/bin/milabot demo
 
 test: build
 	@$(MAKE) --no-print-directory test-native test-python lint embedded-check test-browser

@@ -555,9 +555,13 @@ bool Interpreter::start_plan(uint32_t now_ms) {
   IkStatus s;
   if (is_move) {
     const milabot_v1_Move& m = current_.action.move;
-    // The swinging foot turns with the body and lands square on the lattice.
-    const float turn = wrap_angle(heading_angle(m.heading) - heading_angle(pose_.heading));
-    const float yaw_to = round_quarter(foot_yaw_[swing_foot_] + turn);
+    // The swinging foot lands square on the lattice facing the anchored foot (as at the start:
+    // A faces B, B faces A), so its yaw joint unwinds to 0 at every step. Turning with the body
+    // instead keeps each turn's quarter turn in the yaw joints, and a few turns the same way wind
+    // them past the joints' soft limits (+-2.8 rad), which the real joints refuse (milabot-sim).
+    const milabot_v1_Vec3i& a = foot_pos(pose_, anchor);
+    const float yaw_to = round_quarter(atan2f(static_cast<float>(a.y - m.target.y),
+                                              static_cast<float>(a.x - m.target.x)));
     swing_heading_ = static_cast<int32_t>(floorf(yaw_to / (0.5f * kPi) + 0.5f));
     swing_target_ = m.target;
     const FootFrame to = lattice_foot(geometry_, m.target.x, m.target.y, m.target.z, yaw_to);

@@ -187,6 +187,7 @@ class JobRunner:
         self.by_id = {s.id: s for s in self.steps}
         self.index = {s.id: i for i, s in enumerate(self.steps)}
         self.sent = 0  # steps[:sent] are on the robot (queued, running or done)
+        self._filling = False
         self.last_done = 0
         self.started_job = False
         self.progress = Progress(robot=self.name, total=len(self.steps))
@@ -256,6 +257,17 @@ class JobRunner:
         self._report()
 
     async def _fill_window(self) -> None:
+        # Not re-entrant: a STEP_DONE handled while a chunk's Status is awaited must not send the
+        # same chunk again (the robot refuses it as out of order; seen on milabot-sim).
+        if self._filling:
+            return
+        self._filling = True
+        try:
+            await self._fill_window_now()
+        finally:
+            self._filling = False
+
+    async def _fill_window_now(self) -> None:
         while self.sent < len(self.steps) or (not self.steps and not self.started_job):
             room = protocol.WINDOW - (self.sent - self._done_count())
             if room <= 0:
