@@ -19,10 +19,15 @@ def register(subparsers) -> None:
         "voxelized and blocked first) or a --box of unit voxels: per-robot build order, support stairs, "
         "A* paths over robot poses, a collision-free schedule and one step program per robot.",
     )
-    p.add_argument("input", nargs="?", metavar="INPUT", help="structure .json or mesh (.stl .obj .ply .off)")
+    p.add_argument(
+        "input",
+        nargs="?",
+        metavar="INPUT",
+        help="structure .json, setup .json (a milabot.v1.Plan with feeds, robots) or mesh (.stl .obj .ply)",
+    )
     p.add_argument("--box", metavar="AxBxC", help="plan a box of unit voxels instead of INPUT")
-    p.add_argument("--robots", type=int, default=1, help="number of robots (default 1)")
-    p.add_argument("--carry", type=int, default=2, help="blocks carried a trip, 1 to 3 (default 2)")
+    p.add_argument("--robots", type=int, help="number of robots (default 1, or the setup's)")
+    p.add_argument("--carry", type=int, help="blocks carried a trip, 1 to 3 (default 2, or the setup's)")
     p.add_argument("--feeds", metavar="X,Y;X,Y", help="feed floor cells in structure-grid coordinates")
     p.add_argument("--share-stairs", action="store_true", help="all robots use one stair")
     p.add_argument("--shared-feed", action="store_true", help="several robots draw from one feed")
@@ -45,7 +50,7 @@ def load_input(args):
     if args.box and args.input:
         raise MilabotError("give INPUT or --box, not both")
     if args.box:
-        return box_structure(*parse_box(args.box))
+        return box_structure(*parse_box(args.box)), None
     if not args.input:
         raise MilabotError("nothing to plan: give a structure or mesh file, or --box AxBxC")
     path = Path(args.input)
@@ -62,8 +67,90 @@ def load_input(args):
             raise MilabotError(f"{path}: no voxel is inside the mesh at pitch {args.pitch:g} mm")
         structure = block_structure(grid, pattern="hierarchical")
         structure.source = str(path)
+        return structure, None
+    if path.suffix.lower() == ".json":
+        data = _read_json(path)
+        if "structure" in data:  # a setup (or plan) file: milabot.v1.Plan
+            return load_setup(path)
+    return _blocked(Structure.load(path)), None
+
+
+def _read_json(path: Path) -> dict:
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError) as error:
+        raise MilabotError(f"{path}: not a JSON file ({error})") from None
+    if not isinstance(data, dict):
+        raise MilabotError(f"{path}: a structure or setup file holds one JSON object")
+    return data
+
+
+def _blocked(structure):
+    """Structure blocks only (stairs are re-planned); voxel-only structures are blocked
+    hierarchically in their tight grid (so the blocks do not depend on the grid's padding)."""
+    from ..planner.plan import crop_structure
+    from ..structure import ROLE_STRUCTURE
+
+    structure.blocks = [b for b in structure.blocks if b.role == ROLE_STRUCTURE]
+    if structure.blocks:
         return structure
-    return Structure.load(path)
+    from ..blocking import block_structure
+
+    if structure.grid.count == 0:
+        raise MilabotError("the structure has no voxels and no blocks to build")
+    tight, _ = crop_structure(structure)
+    blocked = block_structure(tight.grid, pattern="hierarchical")
+    blocked.source = structure.source
+    return blocked
+
+
+class Setup:
+    """What a setup file (docs/twin.md) gives the planner besides the structure."""
+
+    def __init__(self, feeds, robot_feed, starts, carry, robots):
+        self.feeds, self.robot_feed, self.starts, self.carry = feeds, robot_feed, starts, carry
+        self.robots = robots
+
+
+def load_setup(path: Path):
+    """A `milabot.v1.Plan` setup -> (structure, Setup: feeds, robots' feeds and start poses in
+    structure-grid coordinates, carry). Programs and metrics, if any, are ignored."""
+    from ..planner.feeds import Feed
+    from ..proto import plan_pb2
+    from ..structure import Structure, load_proto_json
+
+    msg = load_proto_json(path, plan_pb2.Plan())
+    if msg.structure.version == 0:
+        msg.structure.version = 1
+    if not msg.structure.grid.shape:
+        raise MilabotError(f"{path}: the setup's structure has no grid")
+    structure = _blocked(Structure.from_proto(msg.structure))
+    feeds = [Feed(f.id or f"feed{i + 1}", (f.cell.x, f.cell.y)) for i, f in enumerate(msg.feeds)]
+    index = {f.id: i for i, f in enumerate(feeds)}
+    robot_feed, starts = [], []
+    for n, r in enumerate(msg.robots):
+        rid = r.id or f"r{n + 1}"
+        if r.feed:
+            if r.feed not in index:
+                raise MilabotError(
+                    f"{path}: robot {rid} draws from feed {r.feed!r}, which the setup does not have"
+                )
+            robot_feed.append(index[r.feed])
+        elif feeds:
+            robot_feed.append(n % len(feeds))
+        if r.HasField("start"):
+            a, b = r.start.foot_a, r.start.foot_b
+            starts.append(((a.x, a.y, a.z), (b.x, b.y, b.z)))
+    if starts and len(starts) != len(msg.robots):
+        raise MilabotError(f"{path}: some robots have a start pose and some do not")
+    setup = Setup(
+        feeds or None,
+        robot_feed if feeds and msg.robots else None,
+        starts or None,
+        msg.carry or None,
+        len(msg.robots),
+    )
+    return structure, setup
 
 
 def run(args) -> int:
@@ -73,17 +160,29 @@ def run(args) -> int:
     from ..programs import to_dict
     from ..structure import write_json_atomic
 
-    structure = load_input(args)
+    structure, setup = load_input(args)
     feeds = parse_feeds(args.feeds) if args.feeds else None
+    robots, carry, starts, robot_feed = args.robots, args.carry, None, None
+    if setup is not None:
+        n = setup.robots
+        if robots is not None and n and robots != n:
+            raise MilabotError(f"--robots {robots}, but the setup places {n} robots")
+        robots = robots if robots is not None else (n or None)
+        carry = carry if carry is not None else setup.carry
+        if feeds is None:
+            feeds, robot_feed = setup.feeds, setup.robot_feed
+        starts = setup.starts
     model = load_robot_model(args.robot_model)
     result = make_plan(
         structure,
-        robots=args.robots,
-        carry=args.carry,
+        robots=1 if robots is None else robots,
+        carry=2 if carry is None else carry,
         feeds=feeds,
         share_stairs=args.share_stairs,
         shared_feed=args.shared_feed,
         model=model,
+        starts=starts,
+        robot_feed=robot_feed,
     )
     m = result.metrics
     if result.infeasible:

@@ -20,7 +20,7 @@ from ..proto import plan_pb2
 from ..structure import ROLE_STAIR, ROLE_STRUCTURE, Block, Structure, VoxelGrid
 from . import feeds as feedmod
 from .multi import RobotRun, Scheduler
-from .poses import World, body_cells
+from .poses import Pose, World, body_cells
 from .programs import build_program, start_pose
 from .robot_model import RobotModel, load_robot_model
 from .sequence import analyse, order
@@ -63,6 +63,54 @@ def _home_pose(world: World, model: RobotModel, feed: tuple[int, int], avoid: se
     return cands[0][3]
 
 
+def tight_bounds(grid: VoxelGrid, blocks: list[Block]) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) cell bounds of the voxels and blocks (hi exclusive); the floor (z 0) stays in."""
+    parts = [grid.indices()] + [b.cells() for b in blocks]
+    parts = [c for c in parts if len(c)]
+    if not parts:
+        raise MilabotError("the structure has no voxels and no blocks to build")
+    cells = np.concatenate(parts)
+    lo, hi = cells.min(axis=0), cells.max(axis=0) + 1
+    lo[2] = 0
+    return lo.astype(np.int64), hi.astype(np.int64)
+
+
+def crop_structure(structure: Structure, keep_stairs: bool = False) -> tuple[Structure, tuple[int, int, int]]:
+    """The structure in the smallest grid holding its structure blocks (all its voxels when it has
+    no blocks), and the shift applied (subtract it from structure-grid coordinates).
+
+    Planning depends only on the blocks, never on how much empty grid surrounds them: a plan's
+    own structure (padded for feeds and stairs) plans like the tight one it came from.
+    """
+    blocks = [b for b in structure.blocks if keep_stairs or b.role == ROLE_STRUCTURE]
+    g = structure.grid
+    if blocks:
+        lo, hi = tight_bounds(VoxelGrid(np.zeros((0, 0, 0), dtype=bool)), blocks)
+    else:
+        lo, hi = tight_bounds(g, [])
+    shape = np.asarray(g.shape)
+    filled = np.zeros(tuple(int(v) for v in hi - lo), dtype=bool)
+    s0, s1 = np.maximum(lo, 0), np.minimum(hi, shape)
+    if np.all(s1 > s0):
+        filled[tuple(slice(int(a - o), int(b - o)) for a, b, o in zip(s0, s1, lo, strict=True))] = g.filled[
+            tuple(slice(int(a), int(b)) for a, b in zip(s0, s1, strict=True))
+        ]
+    out = [
+        Block(
+            b.id,
+            b.type,
+            tuple(int(v) for v in np.asarray(b.origin) - lo),
+            b.rotation,
+            b.role,
+            b.overhang,
+            list(b.rests_on),
+        )
+        for b in blocks
+    ]
+    grid = VoxelGrid(filled, g.pitch_mm, np.asarray(g.origin_mm, dtype=float) + lo * g.pitch_mm)
+    return Structure(grid, out, structure.source, structure.pattern), tuple(int(v) for v in lo)
+
+
 def make_plan(
     structure: Structure,
     robots: int = 1,
@@ -71,7 +119,16 @@ def make_plan(
     share_stairs: bool = False,
     shared_feed: bool = False,
     model: RobotModel | None = None,
+    starts: list[Pose] | None = None,
+    robot_feed: list[int] | None = None,
 ) -> PlanResult:
+    """Plan `robots` robots building `structure`.
+
+    `feeds` (structure-grid floor cells) default to one per robot (one in all with
+    `shared_feed`); `robot_feed[r]` is the index of robot r's feed (default: its own, or the
+    feeds in turn when shared); `starts[r]` is robot r's start and home pose in structure-grid
+    coordinates (default: chosen beside its feed). The structure is first cropped to its blocks.
+    """
     t_start = time.perf_counter()
     model = model or load_robot_model()
     if robots < 1:
@@ -80,6 +137,18 @@ def make_plan(
         raise MilabotError(f"--carry {carry}: the robot has carriers for 1 to {model.carriers} blocks")
     if not any(b.role == ROLE_STRUCTURE for b in structure.blocks):
         raise MilabotError("the structure has no blocks to build (block it first: milabot voxelize)")
+    structure, shift = crop_structure(structure)
+    if feeds is not None:
+        feeds = [
+            feedmod.Feed(f.id, (f.cell[0] - shift[0], f.cell[1] - shift[1]), f.side, f.lane, list(f.robots))
+            for f in feeds
+        ]
+    if starts is not None:
+        if len(starts) != robots:
+            raise MilabotError(f"{len(starts)} start poses for {robots} robots")
+        starts = [
+            tuple(tuple(int(v) - int(s) for v, s in zip(f, shift, strict=True)) for f in p) for p in starts
+        ]
     nx, ny, nz = structure.grid.shape
     footprint = structure.grid.filled.any(axis=2)
     for b in structure.blocks:
@@ -87,6 +156,8 @@ def make_plan(
         footprint[max(b.origin[0], 0) : b.origin[0] + ex, max(b.origin[1], 0) : b.origin[1] + ey] = True
 
     # feeds
+    if robot_feed is not None and len(set(robot_feed)) < len(robot_feed):
+        shared_feed = True
     if feeds is None:
         feeds = feedmod.default_feeds(1 if shared_feed else robots, nx, ny)
     if not shared_feed and len(feeds) < robots:
@@ -94,7 +165,8 @@ def make_plan(
             f"{robots} robots but only {len(feeds)} feeds: each robot needs its own feed "
             "(give more with --feeds, or use --shared-feed)"
         )
-    feeds = feeds[: robots if not shared_feed else len(feeds)]
+    if robot_feed is None:
+        feeds = feeds[: robots if not shared_feed else len(feeds)]
     feedmod.check_feeds(feeds, footprint)
 
     # the world: the structure grid padded for stairs, feeds and robots
@@ -169,20 +241,26 @@ def make_plan(
     ).reshape(-1, 2)
     which = feedmod.partition(cen, feeds) if ids else np.zeros(0, dtype=int)
     robot_blocks: list[list[int]] = [[] for _ in range(robots)]
-    robot_feed: list[int] = []
+    if robot_feed is None:
+        robot_feed = [r % len(feeds) for r in range(robots)] if shared_feed else list(range(robots))
+    if len(robot_feed) != robots or any(not 0 <= i < len(feeds) for i in robot_feed):
+        raise MilabotError(f"robot feeds {robot_feed} do not name one of the {len(feeds)} feeds per robot")
+    if len(set(robot_feed)) < robots:
+        shared_feed = True
     if shared_feed:
-        per = [list(range(r, robots, len(feeds))) for r in range(len(feeds))]  # robots of each feed
+        per = [
+            [r for r in range(robots) if robot_feed[r] == fi] for fi in range(len(feeds))
+        ]  # robots of each feed
         for fi, rs in enumerate(per):
             mask = which == fi
             sub = np.nonzero(mask)[0]
             part = feedmod.split_shared(cen[sub], feeds[fi], len(rs)) if len(rs) else []
             for j, k in zip(sub, part, strict=False):
                 robot_blocks[rs[k]].append(ids[j])
-        robot_feed = [r % len(feeds) for r in range(robots)]
     else:
+        robot_of = {fi: r for r, fi in enumerate(robot_feed)}
         for j, fi in enumerate(which):
-            robot_blocks[int(fi)].append(ids[j])
-        robot_feed = list(range(robots))
+            robot_blocks[robot_of[int(fi)]].append(ids[j])
     # a together-group goes to one robot (the owner of its first member): it rides in one trip
     owner_of = {bid: r for r, bl in enumerate(robot_blocks) for bid in bl}
     for members in a.group_members.values():
@@ -206,7 +284,15 @@ def make_plan(
         fi = robot_feed[r]
         fx, fy = wfeeds[fi]
         avoid |= {(fx, fy)}
-        home = _home_pose(world, model, (fx, fy), avoid, toward)
+        if starts is None:
+            home = _home_pose(world, model, (fx, fy), avoid, toward)
+        else:
+            home = tuple(tuple(int(v) + int(o) for v, o in zip(f, off, strict=True)) for f in starts[r])
+            if not world.valid_stance(home[0], home[1]):
+                raise MilabotError(
+                    f"robot r{r + 1}: start pose {[list(f) for f in starts[r]]} is not a valid stance "
+                    "on the floor beside the structure"
+                )
         avoid |= {(c[0], c[1]) for c in body_cells(home[0], home[1], model.foot_clearance)}
         st = stairs[0] if share_stairs else stairs[fi]
         rid = f"r{r + 1}"
