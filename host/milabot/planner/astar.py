@@ -139,10 +139,36 @@ class MoveSet:
         self._cache[pose] = (w.version, out)
         return out
 
+    def _rows(self, key):
+        """The candidate rows of one (heading, spacing, level) as plain tuples for the inner loop:
+        (dx, dy, dz, kind, cost, along x, spacing)."""
+        rows = self._tpl.get(key)
+        if rows is None:
+            off, kinds, cost, nh, sp = self._candidates(*key)
+            rows = [
+                (
+                    int(off[i, 0]),
+                    int(off[i, 1]),
+                    int(off[i, 2]),
+                    kinds[i],
+                    float(cost[i]),
+                    DIRS[int(nh[i])][0] != 0,
+                    int(sp[i]),
+                )
+                for i in range(len(off))
+            ]
+            self._tpl[key] = rows
+        return rows
+
     def _successors(self, pose: Pose):
+        """Every move of either foot about the other that ends in a valid stance: the foot lands
+        on a stand-able vertex and, for spacings above 2, the body columns between are free."""
         w = self.world
-        stand = w.stand
-        smax = stand.shape
+        sx, sy, sz = w.stand.shape
+        stand = w.stand_buf
+        bx, by = w.bx_buf, w.by_buf
+        bx0, bx1 = w.bx.shape[0], w.bx.shape[1]
+        by1 = w.by.shape[1]
         out = []
         for swing in (FOOT_A, FOOT_B):
             s = pose[swing]
@@ -150,54 +176,33 @@ class MoveSet:
             found = axis_of(a, s)
             if found is None:
                 continue
-            h, d = found
-            key = (h, d, s[2] - a[2])
-            tpl = self._tpl.get(key)
-            if tpl is None:
-                tpl = self._tpl[key] = self._candidates(*key)
-            off, kinds, cost, nh, sp = tpl
-            if not len(off):
-                continue
-            t = off + np.asarray(a)
-            ok = (t[:, 0] >= 0) & (t[:, 0] < smax[0]) & (t[:, 1] >= 0) & (t[:, 1] < smax[1])
-            ok &= (t[:, 2] >= 0) & (t[:, 2] < smax[2])
-            idx = np.nonzero(ok)[0]
-            if not len(idx):
-                continue
-            tt = t[idx]
-            good = stand[tt[:, 0], tt[:, 1], tt[:, 2]]
-            idx = idx[good]
-            if not len(idx):
-                continue
-            # body between the feet for spacings above 2
-            far = sp[idx] > 2
-            if far.any():
-                fi = idx[far]
-                ft = t[fi]
-                n = sp[fi]
-                top = np.maximum(ft[:, 2], a[2])
-                alongx = np.array([DIRS[v][0] != 0 for v in nh[fi].tolist()])
-                clear = np.ones(len(fi), dtype=bool)
-                for ax, arr, lat in ((0, w.bx, a[1]), (1, w.by, a[0])):
-                    m = alongx if ax == 0 else ~alongx
-                    if not m.any():
-                        continue
-                    tax = ft[m, ax]
-                    first = np.where(tax > a[ax], a[ax] + 1, tax + 1) + 1  # padded cell index
-                    if ax == 0:
-                        c1 = arr[first, lat, top[m]]
-                        c2 = arr[np.minimum(first + 1, arr.shape[0] - 1), lat, top[m]]
+            ax, ay, az = a
+            other = pose[1 - swing]
+            for dx, dy, dz, kind, cost, alongx, sp in self._rows((found[0], found[1], s[2] - az)):
+                tx, ty, tz = ax + dx, ay + dy, az + dz
+                if not (0 <= tx < sx and 0 <= ty < sy and 0 <= tz < sz):
+                    continue
+                if not stand[(tx * sy + ty) * sz + tz]:
+                    continue
+                if sp > 2:
+                    top = tz if tz > az else az
+                    if alongx:
+                        first = (ax + 1 if tx > ax else tx + 1) + 1
+                        second = first + 1 if first + 1 < bx0 else bx0 - 1
+                        if not bx[(first * bx1 + ay) * sz + top]:
+                            continue
+                        if sp >= 4 and not bx[(second * bx1 + ay) * sz + top]:
+                            continue
                     else:
-                        c1 = arr[lat, first, top[m]]
-                        c2 = arr[lat, np.minimum(first + 1, arr.shape[1] - 1), top[m]]
-                    clear[m] = c1 & (c2 | (n[m] < 4))
-                keep = np.ones(len(idx), dtype=bool)
-                keep[np.nonzero(far)[0]] = clear
-                idx = idx[keep]
-            for i in idx.tolist():
-                tgt = (int(t[i, 0]), int(t[i, 1]), int(t[i, 2]))
-                new = (tgt, pose[1]) if swing == FOOT_A else (pose[0], tgt)
-                out.append((Move(swing, kinds[i], tgt, float(cost[i])), new))
+                        first = (ay + 1 if ty > ay else ty + 1) + 1
+                        second = first + 1 if first + 1 < by1 else by1 - 1
+                        if not by[(ax * by1 + first) * sz + top]:
+                            continue
+                        if sp >= 4 and not by[(ax * by1 + second) * sz + top]:
+                            continue
+                tgt = (tx, ty, tz)
+                new = (tgt, other) if swing == FOOT_A else (other, tgt)
+                out.append((Move(swing, kind, tgt, cost), new))
         return out
 
     def _mk(self, pose: Pose, swing: int, kind: str, t: Vec):

@@ -121,6 +121,7 @@ class Scheduler:
         self.columns: dict[tuple[int, int], list[tuple[float, float, int, int, int]]] = {}
         self.last_sync: dict[tuple[int, int], float] = {}  # (waiter, other) -> other's time
         self.home_cols: list[set[tuple[int, int]]] = []
+        self._blocked_cache: dict = {}
         self.events = 0
 
     # --- setup -----------------------------------------------------------------------------
@@ -129,12 +130,21 @@ class Scheduler:
         self.robots.append(run)
         cols = {(c[0], c[1]) for c in body_cells(run.home[0], run.home[1], self.model.foot_clearance)}
         self.home_cols.append(cols)
+        self._blocked_cache.clear()
 
     # --- helpers ---------------------------------------------------------------------------
     def scheduled(self, bid: int) -> bool:
         return bid in self.place_end
 
     def _blocked_for(self, r: int):
+        """blocked(pose) for robot r: its body would touch another robot's home (cached: homes
+        are fixed once the robots are added)."""
+        got = self._blocked_cache.get(r, False)
+        if got is False:
+            got = self._blocked_cache[r] = self._make_blocked(r)
+        return got
+
+    def _make_blocked(self, r: int):
         others = set()
         for i, cols in enumerate(self.home_cols):
             if i != r:
@@ -142,18 +152,28 @@ class Scheduler:
         if not others:
             return None
 
-        xs = [c[0] for c in others]
-        ys = [c[1] for c in others]
-        box = (min(xs) - 6, max(xs) + 6, min(ys) - 6, max(ys) + 6)
-        clr = self.model.foot_clearance
+        # A body's columns always form one rectangle: from (min foot - 1) to (max foot) on each
+        # axis (the two 2x2 patches and the columns between). A summed-area table of the other
+        # robots' home columns answers "does it touch one" in O(1).
+        nx, ny, _ = self.world.shape
+        mask = np.zeros((nx + 2, ny + 2), dtype=np.int64)
+        for x, y in others:
+            if -1 <= x <= nx and -1 <= y <= ny:
+                mask[x + 1, y + 1] = 1
+        sat = np.zeros((nx + 3, ny + 3), dtype=np.int64)
+        sat[1:, 1:] = mask.cumsum(axis=0).cumsum(axis=1)
+        table = sat.tolist()
 
         def blocked(p: Pose) -> bool:
             a, b = p
-            if max(a[0], b[0]) < box[0] or min(a[0], b[0]) > box[1]:
-                return False
-            if max(a[1], b[1]) < box[2] or min(a[1], b[1]) > box[3]:
-                return False
-            return any((c[0], c[1]) in others for c in body_cells(a, b, clr))
+            x0 = (a[0] if a[0] < b[0] else b[0]) - 1
+            x1 = a[0] if a[0] > b[0] else b[0]
+            y0 = (a[1] if a[1] < b[1] else b[1]) - 1
+            y1 = a[1] if a[1] > b[1] else b[1]
+            # padded indices: cell c at c + 1; sat[i][j] = sum of mask[:i, :j]
+            r0, r1 = x0 + 1, x1 + 2
+            c0, c1 = y0 + 1, y1 + 2
+            return table[r1][c1] - table[r0][c1] - table[r1][c0] + table[r0][c0] > 0
 
         return blocked
 

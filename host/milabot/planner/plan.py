@@ -174,7 +174,9 @@ def make_plan(
     stair_len = max_top
     far = max([0] + [max(-f.cell[0], -f.cell[1], f.cell[0] - nx + 1, f.cell[1] - ny + 1) for f in feeds])
     margin = max(stair_len + 8, far + 8)
-    shape = (nx + 2 * margin, ny + 2 * margin, nz)
+    # Levels: the structure's, up to the stair's highest top (even, so one above an odd-height
+    # structure), plus room for a robot standing on the top (its body and clearance above).
+    shape = (nx + 2 * margin, ny + 2 * margin, max_top + 2)
     if shape[0] * shape[1] * (shape[2] + 4) > MAX_WORLD_CELLS:
         raise MilabotError(
             f"structure {nx}x{ny}x{nz} needs a {shape[0]}x{shape[1]}x{shape[2]} planning world, more than "
@@ -183,7 +185,7 @@ def make_plan(
     off = np.array([margin, margin, 0])
     world = World(shape, model)
     filled = np.zeros(shape, dtype=bool)
-    filled[margin : margin + nx, margin : margin + ny, :] = structure.grid.filled
+    filled[margin : margin + nx, margin : margin + ny, :nz] = structure.grid.filled
     wblocks = [
         Block(
             b.id,

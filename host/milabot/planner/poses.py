@@ -26,6 +26,11 @@ def _patch_and(a: np.ndarray) -> np.ndarray:
     return a[:-1, :-1] & a[1:, :-1] & a[:-1, 1:] & a[1:, 1:]
 
 
+def _buffered(shape: tuple[int, ...]) -> tuple[np.ndarray, bytearray]:
+    buf = bytearray(int(np.prod(shape)))
+    return np.frombuffer(buf, dtype=bool).reshape(shape), buf
+
+
 def axis_of(a: Vec, b: Vec) -> tuple[int, int] | None:
     """(heading index, spacing) from a to b when they lie on one lattice axis, else None."""
     dx, dy = b[0] - a[0], b[1] - a[1]
@@ -48,11 +53,13 @@ class World:
         self.free[1:-1, 1:-1, :] = True
         self.support = np.zeros((nx + 2, ny + 2, nz + 1), dtype=bool)  # [.., k] = solid at k-1
         self.support[1:-1, 1:-1, 0] = True  # the floor
-        self.stand = np.zeros((nx + 1, ny + 1, nz + 1), dtype=bool)
+        # stand, bx and by are numpy views of bytearrays: vectorised updates through numpy,
+        # and single lookups in the A* inner loop through the buffers (`stand_buf[flat index]`).
+        self.stand, self.stand_buf = _buffered((nx + 1, ny + 1, nz + 1))
         # Body-between tests: BX[px, vy, z] = padded cell column px, lateral cells vy-1 and vy,
         # free from level z up `clearance` cells (for stances along x); BY likewise along y.
-        self.bx = np.zeros((nx + 2, ny + 1, nz + 1), dtype=bool)
-        self.by = np.zeros((nx + 1, ny + 2, nz + 1), dtype=bool)
+        self.bx, self.bx_buf = _buffered((nx + 2, ny + 1, nz + 1))
+        self.by, self.by_buf = _buffered((nx + 1, ny + 2, nz + 1))
         self.version = 0
         # Change stamps of 8x8-vertex tiles: caches keyed by a region check them (astar.MoveSet).
         self.tile = 8
