@@ -114,3 +114,35 @@ def test_plan_structure_round_trip_simulates():
     again = Structure.from_proto(res.plan.structure)
     assert simulate(res.plan, MODEL).violations == []
     assert proto_to_dict(again.to_proto())["grid"]["shape"] == list(res.plan.structure.grid.shape)
+
+
+def column(levels: int) -> Structure:
+    """A 2x2 column `levels` voxels high (2x2x2 blocks, a 1-high 2x2 on top when odd)."""
+    from test_planner_cases import structure_from_blocks
+
+    specs = [("2x2x2", (0, 0, z), 0) for z in range(0, levels - 1, 2)]
+    if levels % 2:
+        specs.append(("2x2", (0, 0, levels - 1), 0))
+    return structure_from_blocks((2, 2, levels), specs)
+
+
+@pytest.mark.parametrize("levels", [5, 9])
+def test_odd_height_column_touching_the_grid_top(levels):
+    """Regression (Arche.stl, 41 levels: IndexError at level 42): a stair raised to its highest
+    top (the height rounded up to even, one above an odd-height grid) must fit the planning
+    world; and the stair lane of a face narrower than a lane must not cover the feed."""
+    from milabot.planner.poses import World
+    from milabot.planner.stairs import Stair
+
+    res = checked(column(levels), robots=1, carry=1)
+    assert res.metrics["placements"] == len(column(levels).blocks) and res.infeasible == []
+    nz = res.plan.structure.grid.shape[2]
+    top = 2 * ((levels + 1) // 2)
+    assert nz >= top + 2
+    # every block of a stair raised to its highest top fits the world (solidify did not)
+    world = World((12, 12, nz), MODEL)
+    st = Stair(1, (1, -1), 10, (2, 6), top)
+    while st.top < top:
+        for b in st.raise_blocks(100):
+            world.solidify(b.cells())
+    assert world.stand[:, :, top].any()

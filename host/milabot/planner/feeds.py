@@ -48,7 +48,7 @@ def default_feeds(count: int, nx: int, ny: int, gap: int = 1) -> list[Feed]:
         lo = max(0, centre - LANE_WIDTH // 2)
         lo = max(0, min(lo, length - LANE_WIDTH))
         lane = (lo, lo + LANE_WIDTH)
-        lat = min(lane[1] + 1, length + 1)
+        lat = lane[1] + 1  # beside the lane (past the face's end when the face is narrower)
         if axis == 1:
             y = -1 - gap if sign < 0 else ny + gap
             cell = (lat, y)
