@@ -220,6 +220,7 @@ def search(
     blocked: Callable[[Pose], bool] | None = None,
     weight: float = HEURISTIC_WEIGHT,
     seeds: list[tuple[Pose, float]] | None = None,
+    escalate: tuple[int, float] | None = None,
 ) -> SearchResult:
     """Cheapest move sequence from `start` to a pose with is_goal(pose).
 
@@ -235,11 +236,11 @@ def search(
     tx, ty, tz = target
 
     def h(p: Pose) -> float:
-        best = math.inf
-        for f in p:
-            dist = abs(f[0] - tx) + abs(f[1] - ty) + abs(f[2] - tz) - radius
-            best = min(best, dist)
-        return max(0.0, best) * per_voxel
+        a, b = p
+        da = abs(a[0] - tx) + abs(a[1] - ty) + abs(a[2] - tz)
+        db = abs(b[0] - tx) + abs(b[1] - ty) + abs(b[2] - tz)
+        best = (da if da < db else db) - radius
+        return best * per_voxel if best > 0.0 else 0.0
 
     if is_goal(start):
         return SearchResult([], 0, seed=start)
@@ -274,6 +275,12 @@ def search(
         expanded += 1
         if expanded >= bound:
             return SearchResult(None, expanded, bound_hit=True)
+        if escalate is not None and expanded == escalate[0]:
+            # Past this many expansions the search goes on weighted (weighted A*): the open set
+            # is re-keyed with the new weight and nothing expanded so far is thrown away.
+            per_voxel = tmin / 2.0 * escalate[1]
+            open_heap = [(-ng_ + h(p_), ng_, c_, p_) for _, ng_, c_, p_ in open_heap]
+            heapq.heapify(open_heap)
         for mv, nxt in moves.successors(pose):
             if nxt in closed or (blocked is not None and blocked(nxt)):
                 continue

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..structure import ROLE_STAIR, Block
-from .astar import FOOT_A, Move, MoveSet, search
+from .astar import FOOT_A, HEURISTIC_WEIGHT, Move, MoveSet, search
 from .carrying import deps, next_trip
 from .poses import Pose, Vec, World, body_cells
 from .robot_model import RobotModel
@@ -208,7 +208,8 @@ class Scheduler:
 
     def _search(self, r: RobotRun, start: Pose, is_goal, target, radius, seeds=None):
         blocked = self._blocked_for(r.index)
-        # Plain A* (optimal) while it is cheap; past EXACT_BOUND expansions, weighted A*.
+        # Plain A* (optimal) while it is cheap; past EXACT_BOUND expansions the same search goes
+        # on as weighted A* (HEURISTIC_WEIGHT), keeping what it has expanded.
         res = search(
             self.moves,
             start,
@@ -218,12 +219,9 @@ class Scheduler:
             blocked=blocked,
             seeds=seeds,
             weight=1.0,
-            bound=EXACT_BOUND,
+            escalate=(EXACT_BOUND, HEURISTIC_WEIGHT),
         )
         self.expanded += res.expanded
-        if res.bound_hit:
-            res = search(self.moves, start, is_goal, target, radius, blocked=blocked, seeds=seeds)
-            self.expanded += res.expanded
         return res
 
     # --- one trip --------------------------------------------------------------------------
