@@ -159,7 +159,7 @@ class _Run:
         """Placements (n, 4: type index, rotation, i, j) covering one layer's free cells."""
         labels, _ = ndimage.label(free)
         c = self.candidates(free, above, below)
-        g = layer_mod.greedy_layer(c, free.shape, labels)
+        g = layer_mod.greedy_layer(c, free.shape, labels, free)
         gid = np.full(free.shape, -1, dtype=np.int64)
         layer_mod.mark(gid, c, g, np.arange(len(g)))
         good = (c.type[g] == 0) & c.supported[g]
@@ -174,6 +174,9 @@ class _Run:
             release = np.isin(gid, freed[freed >= 0]) | (free & (gid < 0))
         rows = np.stack([c.type[g], c.rotation[g], c.i[g], c.j[g]], axis=1)
         if not release.any():
+            return rows
+        if self.budget.left <= 0:  # budget spent: the greedy stands
+            self.counts["skipped"] += 1
             return rows
         keep_rows = ~release[c.i[g], c.j[g]]
         above_left = above
@@ -315,7 +318,7 @@ def block_structure(
         hung = any(
             row[7] == 2 and row[4] > 0 and not on for row, on in zip(rows.tolist(), rests, strict=True)
         )
-        if not hung:
+        if not hung or budget.left <= 0:
             break  # no hanging stack: a dearer one changes no program's optimum
     _, owner, rows, rests = best
     counts["budget_exhausted"] = counts["skipped"] > 0

@@ -36,6 +36,8 @@ TWO_LAYER_SAVING = 0.45
 BRIDGE_BONUS = 0.25
 SUPPORT_BONUS = 0.02  # per supported bottom cell, per cell of the block (prefers full support)
 OVERHANG_PENALTY = 3.0
+STRAND_WEIGHT = 1.0  # greedy: placements a stranded cell is worth
+MIP_GAP = 1e-4  # relative optimality gap at which a program stops
 HANG_TWO_LAYER_PENALTY = 0.5  # on top of OVERHANG_PENALTY for a hanging two-layer block
 _FIELDS = ("type", "rotation", "i", "j", "ex", "ey", "layers", "cost", "supported", "bridges")
 
@@ -201,10 +203,30 @@ def mark(mask: np.ndarray, c: Candidates, idx: np.ndarray, value=True) -> None:
             mask[i[m] + a, j[m] + b] = value[m] if per else value
 
 
-def greedy_layer(c: Candidates, shape: tuple[int, int], labels: np.ndarray | None = None) -> np.ndarray:
+def _stranded(left: np.ndarray) -> np.ndarray:
+    """Cells of `left` in no 2x2 window of `left`: only unit blocks can cover them."""
+    fits = _window_all(left, 2, 2)
+    ok = np.zeros_like(left)
+    fx, fy = fits.shape
+    for a in (0, 1):
+        for b in (0, 1):
+            ok[a : a + fx, b : b + fy] |= fits
+    return left & ~ok
+
+
+def greedy_layer(
+    c: Candidates,
+    shape: tuple[int, int],
+    labels: np.ndarray | None = None,
+    free: np.ndarray | None = None,
+) -> np.ndarray:
     """Whole-layer greedy in lattice passes (see the module doc). Returns chosen indices.
 
     `labels` (the layer's connected regions, 0 outside) lets each region take its own phase.
+    With `free` (the layer's free cells), the first pass of each two-layer type also counts,
+    per lattice, the cells it would strand (in no 2x2 window of what is left: units only) and
+    takes the lattice with the best placements less strandings (an odd-width band then gets
+    its lattice shifted so both leftover strips are two or three cells wide, not one).
     """
     if len(c) == 0:
         return np.zeros(0, dtype=np.int64)
@@ -221,6 +243,7 @@ def greedy_layer(c: Candidates, shape: tuple[int, int], labels: np.ndarray | Non
     for hanging in (False, True):
         for ti in range(len(c.names)):
             grp = np.nonzero((c.type == ti) & (c.supported != hanging))[0]
+            first = True
             while len(grp):
                 ok = _window_empty(_integral(used), c.i[grp], c.j[grp], c.ex[grp], c.ey[grp])
                 if two[grp].any():
@@ -234,6 +257,14 @@ def greedy_layer(c: Candidates, shape: tuple[int, int], labels: np.ndarray | Non
                 weight = 1.0 + 0.5 * c.bridges[grp] - 0.01 * c.cost[grp]
                 key = region[grp] * n_opt + option
                 score = np.bincount(key, weights=weight, minlength=n_reg * n_opt).reshape(n_reg, n_opt)
+                if free is not None and first and int(c.layers[grp[0]]) == 2:
+                    left = free & ~used
+                    for o in np.unique(option):
+                        foot = np.zeros(shape, dtype=bool)
+                        mark(foot, c, grp[option == o])
+                        lost = np.bincount(labels[_stranded(left & ~foot)], minlength=n_reg)
+                        score[:, o] -= STRAND_WEIGHT * lost[:n_reg]
+                first = False
                 best = score.argmax(axis=1)
                 take = option == best[region[grp]]
                 pick = grp[take]
@@ -264,7 +295,7 @@ def solve(c: Candidates, free: np.ndarray, cover_all: bool, time_limit: float) -
             constraints=constraints,
             integrality=np.ones(len(c)),
             bounds=Bounds(0, 1),
-            options={"time_limit": time_limit, "disp": False},
+            options={"time_limit": time_limit, "disp": False, "mip_rel_gap": MIP_GAP},
         )
         if res.x is not None and res.status in (0, 1):
             return np.nonzero(res.x > 0.5)[0], "ip"
@@ -334,7 +365,7 @@ def solve_lookahead(
         constraints=[LinearConstraint(a, np.concatenate(lower), np.concatenate(upper))],
         integrality=np.ones(n),
         bounds=Bounds(0, 1),
-        options={"time_limit": time_limit, "disp": False},
+        options={"time_limit": time_limit, "disp": False, "mip_rel_gap": MIP_GAP},
     )
     if res.x is not None and res.status in (0, 1):
         return np.nonzero(res.x[: len(c0)] > 0.5)[0], "ip", float(np.concatenate(costs) @ np.round(res.x))
