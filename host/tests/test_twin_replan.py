@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import subprocess
 
 import pytest
 
@@ -10,7 +11,7 @@ from milabot.errors import MilabotError
 from milabot.proto import plan_pb2
 from milabot.structure import load_proto_json
 from milabot.twin.model import load_model, twin_model
-from milabot.twin.replan import crop, plan_arguments, replan
+from milabot.twin.server import default_planner_cmd
 
 
 def _box_setup(tmp_path, keep_blocks: bool):
@@ -23,47 +24,53 @@ def _box_setup(tmp_path, keep_blocks: bool):
         data.pop(k)
     if not keep_blocks:
         data["structure"].pop("blocks")
+        data["structure"].pop("blockTypes", None)
     setup = tmp_path / "setup.json"
     setup.write_text(json.dumps(data))
     return setup, data
 
 
+def _replan(setup, out):
+    return subprocess.run(default_planner_cmd(setup, out), capture_output=True, text=True, timeout=120)
+
+
 @pytest.mark.parametrize("keep_blocks", [True, False])
-def test_a_plans_own_setup_replans(tmp_path, keep_blocks):
+def test_a_plans_own_setup_replans_through_milabot_plan(tmp_path, keep_blocks):
+    """The twin's setup (padded grid, stair blocks, or voxels only) goes to `milabot plan` as is."""
     setup, data = _box_setup(tmp_path, keep_blocks)
+    data["carry"] = 1
+    setup.write_text(json.dumps(data))
     out = tmp_path / "out.json"
-    assert replan(str(setup), str(out)) == 0
+    r = _replan(setup, out)
+    assert r.returncode == 0, r.stderr
     plan = load_proto_json(out, plan_pb2.Plan())
-    assert len(plan.programs) == 2 and plan.metrics.placements > 0
+    assert len(plan.programs) == 2 and plan.metrics.placements > 0 and plan.carry == 1
     assert (
         sum(1 for b in plan.structure.blocks if b.role == plan_pb2.BLOCK_STRUCTURE) == plan.metrics.placements
     )
+    # the robots start where the setup put them, drawing from its feeds (compared in millimetres:
+    # the planner may re-grid a voxel-only structure)
+    given = load_proto_json(setup, plan_pb2.Plan())
+
+    def world(p):
+        g = p.structure.grid
+
+        def mm(v):
+            cell = (v.x, v.y, v.z)
+            return tuple(round(o + c * g.pitch_mm, 3) for o, c in zip(g.origin_mm, cell, strict=True))
+
+        robots = {r.id: (mm(r.start.foot_a), mm(r.start.foot_b), r.start.anchored, r.feed) for r in p.robots}
+        return robots, {f.id: mm(f.cell) for f in p.feeds}
+
+    assert world(plan) == world(given)
 
 
-def test_crop_shifts_blocks_and_feeds_into_a_tight_grid(tmp_path):
-    setup_path, _ = _box_setup(tmp_path, True)
-    from milabot.structure import Structure
-
-    setup = load_proto_json(setup_path, plan_pb2.Plan())
-    structure = Structure.from_proto(setup.structure)
-    structure.blocks = [b for b in structure.blocks if b.role == "structure"]
-    tight, shift = crop(structure)
-    assert tight.grid.shape == (4, 4, 4) and tight.grid.count == 64
-    assert min(b.origin[0] for b in tight.blocks) == 0 and shift[2] == 0
-    args = plan_arguments(setup, tmp_path / "s.json", tmp_path / "o.json", shift[:2])
-    feeds = next(a for a in args if a.startswith("--feeds="))[len("--feeds=") :].split(";")
-    assert [tuple(int(v) for v in f.split(",")) for f in feeds] == [
-        (f.cell.x - shift[0], f.cell.y - shift[1]) for f in setup.feeds
-    ]
-    assert args[args.index("--robots") + 1] == "2"
-
-
-def test_setup_without_robots_is_refused(tmp_path):
+def test_planner_failure_reaches_the_page_as_its_last_line(tmp_path):
     setup, data = _box_setup(tmp_path, True)
-    data["robots"] = []
+    data["carry"] = 7
     setup.write_text(json.dumps(data))
-    with pytest.raises(MilabotError, match="places no robot"):
-        replan(str(setup), str(tmp_path / "o.json"))
+    r = _replan(setup, tmp_path / "o.json")
+    assert r.returncode == 2 and "carry" in r.stderr.strip().splitlines()[-1]
 
 
 def test_model_reads_the_planners_file_and_checks_fields(tmp_path):

@@ -14,8 +14,8 @@ import pytest
 
 from milabot.cli import main
 from milabot.errors import MilabotError
+from milabot.robot.protocol import load_key
 from milabot.twin import TwinServer
-from milabot.twin.robot_link import load_key
 
 TWIN_TESTS = Path(__file__).resolve().parents[1] / "twin" / "tests"
 KEY = bytes(range(32))
@@ -148,7 +148,7 @@ def test_cli_checks_robot_arguments(tmp_path, capsys):
     short = tmp_path / "short.key"
     short.write_text("abcd")
     assert main(["twin", "--robot", "ws://127.0.0.1:1/", "--key-file", str(short)]) == 2
-    assert "at least 16" in capsys.readouterr().err
+    assert "16 to 32 bytes" in capsys.readouterr().err
     assert main(["twin", "--port", "70000"]) == 2
     assert main(["twin", str(tmp_path / "missing.json")]) == 2
     assert "cannot read" in capsys.readouterr().err
@@ -282,7 +282,7 @@ def test_wrong_key_is_reported_and_never_connects(plan_file):
         try:
             ws = await _page(server)
             msg = await _until(ws, lambda m: m["type"] == "robot", [])
-            assert not msg["connected"] and "refused the key" in msg["error"]
+            assert not msg["connected"] and "refused our key" in msg["error"]
             await ws.send(json.dumps({"type": "start"}))
             err = await _until(ws, lambda m: m["type"] == "error", [])
             assert "no robot is connected" in err["message"]

@@ -44,7 +44,7 @@ def register(subparsers) -> None:
 
 
 def robots_from_args(urls: list[str], key_files: list[str]) -> list[tuple[str, bytes]]:
-    from ..twin.robot_link import load_key
+    from ..robot.protocol import load_key
 
     for url in urls:
         if not url.startswith(("ws://", "wss://")):

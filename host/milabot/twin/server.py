@@ -7,7 +7,8 @@ HTTP (GET only; `websockets` answers plain requests through `process_request`):
   /api/model?token=T                        the robot model the page draws (model.py)
   /api/status?token=T                       robots (id, url, connected) and whether a plan is loaded
   /ws?token=T                               the relay (JSON text messages, docs/twin.md)
-A request without the right token gets 403 and nothing else. Robot keys stay in RobotLink.
+A request without the right token gets 403 and nothing else. Robot keys stay in the robot client
+(`milabot.robot`, wrapped by relay.RelayLink).
 """
 
 from __future__ import annotations
@@ -26,9 +27,10 @@ from pathlib import Path
 from urllib.parse import parse_qs, urlsplit
 
 from ..errors import MilabotError
+from ..robot import client
 from ..structure import load_proto_json, proto_to_dict, write_json_atomic
 from .model import load_model
-from .robot_link import RobotLink
+from .relay import JobEnded, RelayLink, RelaySyncBoard, envelope_to_json
 
 WEB_ROOT = Path(__file__).resolve().parents[2] / "twin"
 PAGE_MAX_MESSAGE = 64 << 20  # a page may send a mesh or a large setup
@@ -38,8 +40,8 @@ RECONNECT_S = 1.0
 
 
 def default_planner_cmd(setup: Path, out: Path) -> list[str]:
-    """`milabot plan` on a setup file, through milabot.twin.replan (docs/twin.md)."""
-    return [sys.executable, "-m", "milabot.twin.replan", str(setup), str(out)]
+    """`milabot plan SETUP -o OUT`: the planner reads twin setup files (docs/planner.md)."""
+    return [sys.executable, "-m", "milabot.cli", "plan", str(setup), "-o", str(out)]
 
 
 def load_plan(path: str | Path):
@@ -76,11 +78,11 @@ class TwinServer:
         self.plan_json: dict | None = None
         if plan_path is not None:
             self.plan_msg, self.plan_json = load_plan(plan_path)
-        self.links = [RobotLink(url, key, self._from_robot) for url, key in robots or []]
+        self.links = [RelayLink(url, key, self._from_robot) for url, key in robots or []]
         self.pages: set = set()
         self._server = None
         self._tasks: list[asyncio.Task] = []
-        self._sync_waiting: dict[int, set[str]] = {}
+        self._outbox: asyncio.Queue | None = None
         self._replan_lock = asyncio.Lock()
 
     # --- lifecycle --------------------------------------------------------------------------
@@ -106,6 +108,8 @@ class TwinServer:
         except OSError as error:
             raise MilabotError(f"cannot listen on {self.host}:{self.port}: {error.strerror}") from None
         self.port = self._server.sockets[0].getsockname()[1]
+        self._outbox = asyncio.Queue()
+        self._tasks.append(asyncio.create_task(self._relay_robots()))
         for link in self.links:
             self._tasks.append(asyncio.create_task(self._supervise(link)))
 
@@ -250,7 +254,7 @@ class TwinServer:
         except MilabotError as error:
             return {"type": "error", "message": str(error)}
 
-    def _robots(self, which) -> list[RobotLink]:
+    def _robots(self, which) -> list[RelayLink]:
         if which in (None, "*"):
             chosen = [link for link in self.links if link.connected]
         else:
@@ -272,10 +276,18 @@ class TwinServer:
         missing = [link.robot_id for link in links if link.robot_id not in programs]
         if missing:
             raise MilabotError(f"the plan has no program for robot {', '.join(missing)}")
-        self._sync_waiting.clear()
+        busy = [link.robot_id for link in links if link.runner is not None]
+        if busy:
+            raise MilabotError(f"robot {', '.join(busy)} is running a job: pause, abort or wait for it")
+        board = RelaySyncBoard(self._sync_released)
         jobs = {}
         for link in links:
-            jobs[link.robot_id] = await link.send_job(programs[link.robot_id])
+            job_id = link.next_job_id()
+            link.abort_requested = False
+            link.runner = client.JobRunner(
+                link, programs[link.robot_id], job_id, sync=board, reconnect_delay_s=RECONNECT_S
+            )
+            jobs[link.robot_id] = job_id
         return {"type": "started", "jobs": jobs}
 
     async def _page_command(self, msg) -> dict:
@@ -287,7 +299,7 @@ class TwinServer:
             raise MilabotError("command argument must be a non-negative integer")
         links = self._robots(msg.get("robot"))
         for link in links:
-            await link.send_command(kind, argument)
+            await link.command(kind, argument)
         return {"type": "commanded", "kind": kind, "robots": [link.robot_id for link in links]}
 
     async def _page_save_setup(self, msg) -> dict:
@@ -340,40 +352,57 @@ class TwinServer:
         return {"type": "replanned", "placements": self.plan_msg.metrics.placements}
 
     # --- robots -----------------------------------------------------------------------------
-    async def _supervise(self, link: RobotLink) -> None:
-        """Keep a robot connected: connect, relay until it drops, tell the pages, retry."""
+    async def _supervise(self, link: RelayLink) -> None:
+        """Keep a robot connected and its messages relayed; run the job a page started on it."""
         while True:
             try:
-                await link.connect()
-            except MilabotError as error:
-                link.error = str(error)
-            else:
-                await self._broadcast({"type": "robot", **link.describe()})
-                await link.run()
+                if link.runner is not None:
+                    await self._run_job(link)
+                else:
+                    await link.connect()
+                    link.connected, link.error = True, ""
+                    await self._broadcast({"type": "robot", **link.describe()})
+                    while link.runner is None:  # watch until a page starts a job
+                        try:
+                            await link.recv(RECONNECT_S)
+                        except TimeoutError:
+                            continue
+                    await link.close()  # the job runner opens its own connection
+                    continue
+            except (*client.LINK_ERRORS, MilabotError) as error:
+                link.error = str(error) or type(error).__name__
+            await link.close()
+            link.connected = False
             await self._broadcast({"type": "robot", **link.describe()})
             await asyncio.sleep(RECONNECT_S)
 
-    async def _from_robot(self, link: RobotLink, msg: dict) -> None:
-        msg["robot"] = link.robot_id
-        await self._broadcast(msg)
-        event = msg.get("step_event")
-        if event and event.get("kind") == "STEP_WAITING_SYNC":
-            await self._sync_wait(link, int(event.get("stepId", 0)))
+    async def _run_job(self, link: RelayLink) -> None:
+        runner = link.runner
+        try:
+            progress = await runner.run()
+            link.error = ""
+            message = {"type": "job_done", "robot": link.robot_id, "job": runner.job_id}
+            message["steps"] = progress.done
+        except MilabotError as error:  # a failed step, an abort, a robot that lost the job
+            link.error = "" if isinstance(error, JobEnded) else str(error)
+            message = {"type": "job_ended", "robot": link.robot_id, "job": runner.job_id}
+            message["message"] = str(error)
+        finally:
+            link.runner = None
+            link.abort_requested = False
+        await self._broadcast(message)
 
-    async def _sync_wait(self, link: RobotLink, step_id: int) -> None:
-        """Release a WaitSync token once every party reports waiting at it (milabot.proto)."""
-        if self.plan_msg is None:
-            return
-        program = next((p for p in self.plan_msg.programs if p.robot_id == link.robot_id), None)
-        step = next((s for s in program.steps if s.id == step_id), None) if program else None
-        if step is None or step.WhichOneof("action") != "wait_sync":
-            return
-        token, parties = step.wait_sync.token, max(1, step.wait_sync.parties)
-        waiting = self._sync_waiting.setdefault(token, set())
-        waiting.add(link.robot_id)
-        if len(waiting) >= parties:
-            del self._sync_waiting[token]
-            for other in self.links:
-                if other.connected and other.robot_id in waiting:
-                    await other.send_command("sync_release", token)
-            await self._broadcast({"type": "sync_released", "token": token, "robots": sorted(waiting)})
+    def _from_robot(self, link: RelayLink, env) -> None:
+        msg = envelope_to_json(env)
+        if msg is not None and self._outbox is not None:
+            msg["robot"] = link.robot_id
+            self._outbox.put_nowait(msg)
+
+    def _sync_released(self, token: int, robots: list[str]) -> None:
+        if self._outbox is not None:
+            self._outbox.put_nowait({"type": "sync_released", "token": token, "robots": robots})
+
+    async def _relay_robots(self) -> None:
+        """Robot messages to the pages, in the order they arrived."""
+        while True:
+            await self._broadcast(await self._outbox.get())

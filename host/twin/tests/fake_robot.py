@@ -104,6 +104,22 @@ class FakeRobot:
 
     swinging = False
 
+    async def status(self, ref_seq=0):
+        queued = self.steps[-1].id if self.steps else 0
+        active = self.runner is not None and not self.runner.done()
+        await self.send(
+            status=m.Status(
+                mode=self.mode,
+                job_id=self.job or 0,
+                last_done_step_id=self.last_done,
+                last_queued_step_id=queued if self.job else 0,
+                step_id=self.step_id,
+                authenticated=True,
+                job_active=active,
+                ref_seq=ref_seq,
+            )
+        )
+
     async def event(self, step_id, kind, reason=m.FAIL_NONE, attempt=0):
         await self.send(
             step_event=m.StepEvent(
@@ -252,6 +268,7 @@ class FakeRobot:
             return
         mac = hmac.new(self.key, b"milabot-robot-v1" + ar.client_nonce + nonce, hashlib.sha256).digest()
         await self.send(auth_result=m.AuthResult(ok=True, mac=mac))
+        await self.status()
         streamer = asyncio.create_task(self.stream())
         try:
             async for data in ws:
@@ -291,6 +308,8 @@ class FakeRobot:
                         self.sync_event.set()
                     elif c.kind == m.COMMAND_CLEAR_FAULT:
                         self.mode = m.ROBOT_IDLE
+                if kind in ("job", "command"):
+                    await self.status(env.seq)
         finally:
             streamer.cancel()
 
