@@ -30,6 +30,13 @@ def register(subparsers) -> None:
     p.add_argument("--carry", type=int, help="blocks carried a trip, 1 to 3 (default 2, or the setup's)")
     p.add_argument("--feeds", metavar="X,Y;X,Y", help="feed floor cells in structure-grid coordinates")
     p.add_argument("--share-stairs", action="store_true", help="all robots use one stair")
+    p.add_argument(
+        "--heuristic",
+        choices=("field", "manhattan"),
+        default="field",
+        help="A* heuristic: Manhattan, switching to a hop distance field when a search gets costly "
+        "(field, default), or Manhattan alone",
+    )
     p.add_argument("--shared-feed", action="store_true", help="several robots draw from one feed")
     p.add_argument(
         "--robot-model", metavar="JSON", help="robot model file (default protocol/robot/milabot_robot.json)"
@@ -98,8 +105,11 @@ def _blocked(structure):
 
     if structure.grid.count == 0:
         raise MilabotError("the structure has no voxels and no blocks to build")
-    tight, _ = crop_structure(structure)
+    tight, shift = crop_structure(structure)
     blocked = block_structure(tight.grid, pattern="hierarchical")
+    for b in blocked.blocks:  # back in the input's grid: a setup's feeds and start poses are in it
+        b.origin = tuple(int(o + s) for o, s in zip(b.origin, shift, strict=True))
+    blocked.grid = structure.grid
     blocked.source = structure.source
     return blocked
 
@@ -179,6 +189,7 @@ def run(args) -> int:
         carry=2 if carry is None else carry,
         feeds=feeds,
         share_stairs=args.share_stairs,
+        heuristic=args.heuristic,
         shared_feed=args.shared_feed,
         model=model,
         starts=starts,
