@@ -20,6 +20,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
 
 from .poses import DIRS, Pose, Vec, World, axis_of
 from .timing import move_cost_s
@@ -28,6 +30,11 @@ FOOT_A, FOOT_B = 0, 1
 # The heuristic is weighted (weighted A*): 1.5 times the Manhattan estimate cuts the states
 # expanded about 2.5x for paths a few percent longer (bench/bench_plan.py measures both).
 HEURISTIC_WEIGHT = 1.5
+# Past this many expansions on the Manhattan heuristic a search computes the hop distance field
+# (HopField) and goes on with it: cheap searches never pay for the field.
+FIELD_AFTER = 200
+# The field's window: the box of the start feet, seeds and goal feet, this many vertices wider.
+FIELD_MARGIN = 12
 
 
 @dataclass
@@ -45,6 +52,7 @@ class SearchResult:
     bound_hit: bool = False
     cost_s: float = 0.0
     seed: Pose | None = None  # which start the path leaves from (see `seeds`)
+    heuristic: str = "manhattan"  # "manhattan", or "field" when the hop field took over
 
 
 def _rot(d: tuple[int, int], sign: int) -> tuple[int, int]:
@@ -123,6 +131,21 @@ class MoveSet:
         nh = np.array([r[4] for r in rows], dtype=np.int64)
         sp = np.array([r[5] for r in rows], dtype=np.int64)
         return off, kinds, cost, nh, sp
+
+    def hop_offsets(self) -> np.ndarray:
+        """Every displacement one move gives its swing foot (either sign), as an (n, 3) array."""
+        got = getattr(self, "_hops", None)
+        if got is None:
+            offs = set()
+            for h in range(4):
+                hx, hy = DIRS[h]
+                for d, dz in self.allowed:
+                    for rz in {dz, -dz}:
+                        for r in self._rows((h, d, rz)):
+                            offs.add((r[0] - d * hx, r[1] - d * hy, r[2] - rz))
+            offs |= {(-a, -b, -c) for a, b, c in offs}
+            got = self._hops = np.array(sorted(offs), dtype=np.int64).reshape(-1, 3)
+        return got
 
     def successors(self, pose: Pose):
         """Successor moves of `pose`, cached until the world changes near it."""
@@ -210,6 +233,96 @@ class MoveSet:
         return Move(swing, kind, t, self.cost[kind]), new
 
 
+class HopField:
+    """Admissible lower bound, in moves, on how far each foot is from the goal stance.
+
+    Every move swings one foot by one of the MoveSet's displacements (`hop_offsets`) onto a
+    stand-able vertex, so a breadth-first search over the stand-able vertices of the world as it is
+    (within a window), backwards from the goal's foot-B vertices, gives the fewest swings foot B
+    needs (hB); likewise foot A to the vertices a goal stance can have its foot A on (hA). A path
+    needs at least hA(a) + hB(b) moves, each costing at least the cheapest move. A path that
+    leaves the window needs at least the swings to its edge plus those from the edge to a goal,
+    so each field is capped by that bound and stays admissible (the window never lies)."""
+
+    def __init__(self, moves: MoveSet, feet: list[Vec], goal_a: set[Vec] | None, goal_b: set[Vec]):
+        w = moves.world
+        nx, ny, nz = w.shape
+        xs = [f[0] for f in feet] + [g[0] for g in goal_b]
+        ys = [f[1] for f in feet] + [g[1] for g in goal_b]
+        self.x0, self.x1 = max(min(xs) - FIELD_MARGIN, 0), min(max(xs) + FIELD_MARGIN + 1, nx + 1)
+        self.y0, self.y1 = max(min(ys) - FIELD_MARGIN, 0), min(max(ys) + FIELD_MARGIN + 1, ny + 1)
+        st = w.stand[self.x0 : self.x1, self.y0 : self.y1, :]
+        self.shape = st.shape
+        sx, sy, sz = st.shape
+        nodes = np.argwhere(st)
+        n = len(nodes)
+        idx = np.full(st.shape, -1, dtype=np.int64)
+        idx[nodes[:, 0], nodes[:, 1], nodes[:, 2]] = np.arange(n)
+        offs = moves.hop_offsets()
+        t = nodes[:, None, :] + offs[None, :, :]
+        ok = (t >= 0).all(axis=2) & (t[..., 0] < sx) & (t[..., 1] < sy) & (t[..., 2] < sz)
+        src, k = np.nonzero(ok)
+        tt = t[src, k]
+        dst = idx[tt[:, 0], tt[:, 1], tt[:, 2]]
+        keep = dst >= 0
+        graph = csr_matrix((np.ones(int(keep.sum()), dtype=np.int8), (src[keep], dst[keep])), shape=(n, n))
+        cheb = int(np.abs(offs[:, :2]).max())
+        # swings from each vertex to the nearest window side that opens onto more world
+        big = 10**6
+        gx = np.arange(sx)[:, None]
+        gy = np.arange(sy)[None, :]
+        edge = np.full((sx, sy), big, dtype=np.int64)
+        if self.x0 > 0:
+            edge = np.minimum(edge, gx + 1)
+        if self.x1 < nx + 1:
+            edge = np.minimum(edge, sx - gx)
+        if self.y0 > 0:
+            edge = np.minimum(edge, gy + 1)
+        if self.y1 < ny + 1:
+            edge = np.minimum(edge, sy - gy)
+        exit_hops = -(-edge // cheb)
+        if goal_a is None:
+            goal_a = set()
+            for g in goal_b:
+                for hx, hy in DIRS:
+                    for d, dz in moves.allowed:
+                        for z in {g[2] + dz, g[2] - dz}:
+                            goal_a.add((g[0] + hx * d, g[1] + hy * d, z))
+        self.ha = self._field(graph, idx, nodes, goal_a, exit_hops)
+        self.hb = self._field(graph, idx, nodes, goal_b, exit_hops)
+
+    def _field(self, graph, idx, nodes, goals: set[Vec], exit_hops) -> list[float]:
+        sx, sy, sz = self.shape
+        gi = []
+        reach_out = math.inf  # swings from the window's open sides to the nearest goal
+        for g in goals:
+            x, y, z = g[0] - self.x0, g[1] - self.y0, g[2]
+            if 0 <= x < sx and 0 <= y < sy and 0 <= z < sz:
+                j = int(idx[x, y, z])
+                if j >= 0:
+                    gi.append(j)
+                    reach_out = min(reach_out, float(exit_hops[x, y]))
+            else:
+                reach_out = 0.0
+        out = np.full(self.shape, np.inf)
+        if gi:
+            dist = dijkstra(graph, directed=True, indices=gi, unweighted=True, min_only=True)
+            out[nodes[:, 0], nodes[:, 1], nodes[:, 2]] = dist
+        cap = np.minimum(exit_hops.astype(float) + reach_out, np.inf)[:, :, None]
+        out = np.minimum(out, cap)
+        # vertices not stand-able never hold a foot; leave them at the cap (unused)
+        return out.ravel().tolist()
+
+    def hops(self, p: Pose) -> float | None:
+        """Lower bound on the moves from pose p to a goal, or None when a foot is outside the window."""
+        (ax, ay, az), (bx, by, bz) = p
+        ax, ay, bx, by = ax - self.x0, ay - self.y0, bx - self.x0, by - self.y0
+        sx, sy, sz = self.shape
+        if not (0 <= ax < sx and 0 <= ay < sy and 0 <= bx < sx and 0 <= by < sy):
+            return None
+        return self.ha[(ax * sy + ay) * sz + az] + self.hb[(bx * sy + by) * sz + bz]
+
+
 def search(
     moves: MoveSet,
     start: Pose,
@@ -221,12 +334,17 @@ def search(
     weight: float = HEURISTIC_WEIGHT,
     seeds: list[tuple[Pose, float]] | None = None,
     escalate: tuple[int, float] | None = None,
+    feet_goal: Callable[[], tuple[set[Vec] | None, set[Vec]]] | None = None,
+    field_after: int = FIELD_AFTER,
 ) -> SearchResult:
     """Cheapest move sequence from `start` to a pose with is_goal(pose).
 
     Heuristic: the Manhattan distance from the nearer foot to `target`, less `radius` (the
     reach around the target within which a goal can lie), over the 2 voxels a full step gains,
-    times the cheapest move.
+    times the cheapest move. With `feet_goal` (returning the goal's foot-A vertices, None for
+    "any stance partner of a foot-B goal", and its foot-B vertices), a search that has expanded
+    `field_after` states builds a HopField and goes on with the larger of the two bounds
+    (SearchResult.heuristic says which was used).
     """
     if bound is None:
         nx, ny, nz = moves.world.shape
@@ -235,12 +353,20 @@ def search(
     per_voxel = tmin / 2.0 * weight
     tx, ty, tz = target
 
+    field: HopField | None = None
+    per_move = tmin * weight
+
     def h(p: Pose) -> float:
         a, b = p
         da = abs(a[0] - tx) + abs(a[1] - ty) + abs(a[2] - tz)
         db = abs(b[0] - tx) + abs(b[1] - ty) + abs(b[2] - tz)
         best = (da if da < db else db) - radius
-        return best * per_voxel if best > 0.0 else 0.0
+        hm = best * per_voxel if best > 0.0 else 0.0
+        if field is not None:
+            n = field.hops(p)
+            if n is not None and n * per_move > hm:
+                return n * per_move
+        return hm
 
     if is_goal(start):
         return SearchResult([], 0, seed=start)
@@ -270,15 +396,26 @@ def search(
                 path.append((mv, p))
                 p = prev
             path.reverse()
-            return SearchResult(path, expanded, cost_s=gc, seed=p)
+            used = "field" if field else "manhattan"
+            return SearchResult(path, expanded, cost_s=gc, seed=p, heuristic=used)
         closed.add(pose)
         expanded += 1
         if expanded >= bound:
             return SearchResult(None, expanded, bound_hit=True)
+        rekey = False
+        if feet_goal is not None and field is None and expanded >= field_after:
+            # The hop field takes over (computed once, on the world as it is now).
+            goal_a, goal_b = feet_goal()
+            feet = [start[0], start[1]] + [f for q, _ in (seeds or ()) for f in q]
+            field = HopField(moves, feet, goal_a, goal_b)
+            rekey = True
         if escalate is not None and expanded == escalate[0]:
             # Past this many expansions the search goes on weighted (weighted A*): the open set
             # is re-keyed with the new weight and nothing expanded so far is thrown away.
             per_voxel = tmin / 2.0 * escalate[1]
+            per_move = tmin * escalate[1]
+            rekey = True
+        if rekey:
             open_heap = [(-ng_ + h(p_), ng_, c_, p_) for _, ng_, c_, p_ in open_heap]
             heapq.heapify(open_heap)
         for mv, nxt in moves.successors(pose):
@@ -290,4 +427,4 @@ def search(
                 parent[nxt] = (pose, mv)
                 counter += 1
                 heapq.heappush(open_heap, (ng + h(nxt), -ng, counter, nxt))
-    return SearchResult(None, expanded)
+    return SearchResult(None, expanded, heuristic="field" if field else "manhattan")

@@ -42,8 +42,12 @@ from .timing import pick_cost_s
 INF = math.inf
 # The way home is first searched directly with this small bound (cheap near the feed); past it
 # the robot goes back along its way out (a fallback, never a failure: not a reported bound).
-DIRECT_HOME_BOUND = 600
+DIRECT_HOME_BOUND = 150
 EXACT_BOUND = 1500
+# Path reuse between trips: a trip's first search leaves from the last LOCAL_SEEDS poses of the
+# last trip's way out, bounded by LOCAL_BOUND expansions, before any search from home.
+LOCAL_SEEDS = 12
+LOCAL_BOUND = 2500
 REVERSE = {
     "MOVE_STEP_FULL": "MOVE_STEP_FULL",
     "MOVE_STEP_HALF": "MOVE_STEP_HALF",
@@ -123,6 +127,11 @@ class Scheduler:
         self.home_cols: list[set[tuple[int, int]]] = []
         self._blocked_cache: dict = {}
         self.events = 0
+        # "field": searches that get expensive switch to the hop distance field (astar.HopField);
+        # "manhattan": the Manhattan heuristic alone
+        self.heuristic = "field"
+        self.searches = {"manhattan": 0, "field": 0}
+        self.reused = 0  # trips whose way out reused the last trip's
 
     # --- setup -----------------------------------------------------------------------------
     def add_robot(self, run: RobotRun) -> None:
@@ -204,9 +213,24 @@ class Scheduler:
             return not any(c in cellset for c in body_cells(p[0], p[1], clr))
 
         radius = m.reach_max * 1.5
+
+        def feet_goal():
+            # foot-B goal vertices: stand-able, within reach of the block's top, not in it
+            w = self.world
+            rr = int(math.ceil(m.reach_max)) + 1
+            goal_b = set()
+            for x in range(int(cx) - rr, int(cx) + rr + 2):
+                for y in range(int(cy) - rr, int(cy) + rr + 2):
+                    for z in range(max(top - rr, 0), top + rr + 1):
+                        v = (x, y, z)
+                        if w.can_stand(v) and b_ok(v):
+                            goal_b.add(v)
+            return None, goal_b
+
+        self._feet_goal = feet_goal
         return is_goal, (cx, cy, float(top)), radius
 
-    def _search(self, r: RobotRun, start: Pose, is_goal, target, radius, seeds=None):
+    def _search(self, r: RobotRun, start: Pose, is_goal, target, radius, seeds=None, feet_goal=None):
         blocked = self._blocked_for(r.index)
         # Plain A* (optimal) while it is cheap; past EXACT_BOUND expansions the same search goes
         # on as weighted A* (HEURISTIC_WEIGHT), keeping what it has expanded.
@@ -220,8 +244,10 @@ class Scheduler:
             seeds=seeds,
             weight=1.0,
             escalate=(EXACT_BOUND, HEURISTIC_WEIGHT),
+            feet_goal=feet_goal if self.heuristic == "field" else None,
         )
         self.expanded += res.expanded
+        self.searches[res.heuristic] += 1
         return res
 
     # --- one trip --------------------------------------------------------------------------
@@ -277,7 +303,33 @@ class Scheduler:
                     cost += mv.cost_s
                     seeds.append((p, cost))
                     seed_at[p] = i
-            res = self._search(r, pose, is_goal, target, radius, seeds)
+            res = None
+            if seeds and len(seeds) > LOCAL_SEEDS:
+                # Path reuse: the way out changes little between trips, so first search only
+                # from the last few poses of the last way out (still valid: checked above); the
+                # full search from home (with every seed) runs when that finds nothing cheaply.
+                local = seeds[-LOCAL_SEEDS:]
+                base = local[0][1]
+                res = search(
+                    self.moves,
+                    local[0][0],
+                    is_goal,
+                    target,
+                    radius,
+                    bound=LOCAL_BOUND,
+                    blocked=self._blocked_for(r.index),
+                    weight=1.0,
+                    seeds=[(p, c - base) for p, c in local[1:]],
+                    feet_goal=self._feet_goal if self.heuristic == "field" else None,
+                )
+                self.expanded += res.expanded
+                self.searches[res.heuristic] += 1
+                if res.path is None:
+                    res = None
+                else:
+                    self.reused += 1
+            if res is None:
+                res = self._search(r, pose, is_goal, target, radius, seeds, self._feet_goal)
             if res.path is not None and res.seed in seed_at:
                 j = seed_at[res.seed]
                 res.path = [(mv, p) for p, mv in r.last_out[1 : j + 1]] + res.path
@@ -316,11 +368,16 @@ class Scheduler:
                 0.0,
                 bound=DIRECT_HOME_BOUND,
                 blocked=self._blocked_for(r.index),
+                feet_goal=(lambda: ({home[0]}, {home[1]})) if self.heuristic == "field" else None,
             )
             self.expanded += res.expanded
+            self.searches[res.heuristic] += 1
             if res.path is None:
                 aim = trail[valid][0][1]
-                res = self._search(r, pose, on_trail, tuple(float(v) for v in aim), 0.0)
+                trail_feet = ({p[0] for p in goals}, {p[1] for p in goals})
+                res = self._search(
+                    r, pose, on_trail, tuple(float(v) for v in aim), 0.0, feet_goal=lambda: trail_feet
+                )
             elif res.path:
                 goals = {}
             if res.path is not None and goals:

@@ -121,6 +121,7 @@ def make_plan(
     model: RobotModel | None = None,
     starts: list[Pose] | None = None,
     robot_feed: list[int] | None = None,
+    heuristic: str = "field",
 ) -> PlanResult:
     """Plan `robots` robots building `structure`.
 
@@ -131,6 +132,8 @@ def make_plan(
     """
     t_start = time.perf_counter()
     model = model or load_robot_model()
+    if heuristic not in ("field", "manhattan"):
+        raise MilabotError(f"heuristic {heuristic!r}: use 'field' or 'manhattan'")
     if robots < 1:
         raise MilabotError(f"--robots {robots}: at least one robot is needed")
     if not 1 <= carry <= model.carriers:
@@ -233,6 +236,7 @@ def make_plan(
         return abs(p[0] - centre[0]) + abs(p[1] - centre[1])
 
     sched = Scheduler(world, model, a, carry, max([b.id for b in structure.blocks] + [0]) + 1)
+    sched.heuristic = heuristic
     # partition
     ids = [b.id for b in wblocks if b.id not in a.infeasible]
     cen = np.array(
@@ -364,6 +368,9 @@ def make_plan(
         "seconds": round(seconds, 3),
         "syncs": sched.next_token - 1,
         "bound_hit": sched.bound_hit,
+        "heuristic": heuristic,
+        "searches": dict(sched.searches),
+        "paths_reused": sched.reused,
         "infeasible": [{"block": bid, "reason": why} for bid, why in sorted(infeasible.items())],
     }
     m = plan.metrics
