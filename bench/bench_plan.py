@@ -21,7 +21,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 
 
-def _case(kind: str, arg: str, robots: int, carry: int, queue) -> None:
+def _case(kind: str, arg: str, robots: int, carry: int, heuristic: str, queue) -> None:
     import psutil
     from milabot.planner import make_plan
     from milabot.planner.boxes import box_structure
@@ -40,7 +40,7 @@ def _case(kind: str, arg: str, robots: int, carry: int, queue) -> None:
             grid, _ = voxelize(load_mesh(arg), pitch_mm=65.0)
             structure = block_structure(grid)
         t0 = time.perf_counter()
-        res = make_plan(structure, robots=robots, carry=carry)
+        res = make_plan(structure, robots=robots, carry=carry, heuristic=heuristic)
         seconds = time.perf_counter() - t0
         rep = simulate(res.plan, load_robot_model())
         m = res.metrics
@@ -55,16 +55,19 @@ def _case(kind: str, arg: str, robots: int, carry: int, queue) -> None:
                 "violations": len(rep.violations),
                 "peak_mb": psutil.Process().memory_info().rss / 2**20,
                 "bound": m["bound_hit"],
+                "field": m["searches"]["field"],
+                "searches": sum(m["searches"].values()),
+                "reused": m["paths_reused"],
             }
         )
     except Exception as error:  # noqa: BLE001  (reported in the table; the bench goes on)
         queue.put({"error": f"{type(error).__name__}: {error}"})
 
 
-def run_case(kind, arg, robots, carry, timeout):
+def run_case(kind, arg, robots, carry, timeout, heuristic="field"):
     ctx = mp.get_context("spawn")
     q = ctx.Queue()
-    p = ctx.Process(target=_case, args=(kind, arg, robots, carry, q))
+    p = ctx.Process(target=_case, args=(kind, arg, robots, carry, heuristic, q))
     p.start()
     p.join(timeout)
     if p.is_alive():
@@ -87,6 +90,12 @@ def main() -> int:
     )
     ap.add_argument("--no-meshes", action="store_true")
     ap.add_argument(
+        "--heuristic",
+        default="field",
+        choices=("field", "manhattan"),
+        help="A* heuristic (milabot plan --heuristic)",
+    )
+    ap.add_argument(
         "--timeout", type=float, default=900.0, help="seconds per case (default 900)"
     )
     args = ap.parse_args()
@@ -108,18 +117,19 @@ def main() -> int:
             print(f"(no meshes: {folder} is not a folder)")
     print(
         f"{'case':>22} {'robots':>6} {'seconds':>8} {'states':>9} {'peak MB':>8} {'makespan h':>10} "
-        f"{'placed':>6} {'stairs':>6} {'infeas':>6} {'viol':>5}"
+        f"{'placed':>6} {'stairs':>6} {'infeas':>6} {'viol':>5} {'field/searches':>14} {'reused':>6}"
     )
     for kind, arg, robots in cases:
         name = f"cube {arg}" if kind == "cube" else Path(arg).stem
-        r = run_case(kind, arg, robots, args.carry, args.timeout)
+        r = run_case(kind, arg, robots, args.carry, args.timeout, args.heuristic)
         if "error" in r:
             print(f"{name:>22} {robots:>6} {r['error']}")
         else:
             print(
                 f"{name:>22} {robots:>6} {r['seconds']:>8.2f} {r['states']:>9} {r['peak_mb']:>8.0f} "
                 f"{r['makespan_s'] / 3600:>10.2f} {r['placements']:>6} {r['stairs']:>6} {r['infeasible']:>6} "
-                f"{r['violations']:>5}" + (f"  {r['bound']}" if r["bound"] else "")
+                f"{r['violations']:>5} {str(r['field']) + '/' + str(r['searches']):>14} {r['reused']:>6}"
+                + (f"  {r['bound']}" if r["bound"] else "")
             )
         sys.stdout.flush()
     return 0

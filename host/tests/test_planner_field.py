@@ -33,10 +33,10 @@ def test_field_is_admissible_and_finds_the_same_cost():
         assert plain.path
         # admissible: never more moves than the cheapest path has (each move costs >= tmin)
         for _mv, p in plain.path:
-            n = field.hops(p)
-            assert n is not None
-        assert field.hops(start) * tmin <= plain.cost_s + 1e-9
-        assert field.hops(goal) == 0
+            assert field.cost_s(p) is not None
+        got = field.cost_s(start)
+        assert tmin <= got <= plain.cost_s + 1e-9
+        assert field.cost_s(goal) == 0
         fast = search(
             ms,
             start,
@@ -46,6 +46,7 @@ def test_field_is_admissible_and_finds_the_same_cost():
             weight=1.0,
             feet_goal=lambda: ({goal[0]}, {goal[1]}),
             field_after=0,
+            field_weight=1.0,
         )
         assert fast.heuristic == "field"
         assert abs(fast.cost_s - plain.cost_s) < 1e-6

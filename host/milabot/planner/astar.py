@@ -33,6 +33,9 @@ HEURISTIC_WEIGHT = 1.5
 # Past this many expansions on the Manhattan heuristic a search computes the hop distance field
 # (HopField) and goes on with it: cheap searches never pay for the field.
 FIELD_AFTER = 200
+# The field bound is weighted by this much (bounded-suboptimal A*: a path found is at most this
+# factor above the cheapest; the relaxation undercounts real costs by about a third, measured).
+FIELD_WEIGHT = 1.25
 # The field's window: the box of the start feet, seeds and goal feet, this many vertices wider.
 FIELD_MARGIN = 12
 
@@ -132,19 +135,25 @@ class MoveSet:
         sp = np.array([r[5] for r in rows], dtype=np.int64)
         return off, kinds, cost, nh, sp
 
-    def hop_offsets(self) -> np.ndarray:
-        """Every displacement one move gives its swing foot (either sign), as an (n, 3) array."""
+    def hop_offsets(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every displacement one move gives its swing foot (either sign), as an (n, 3) array, and
+        the cheapest move that gives each (either way round: the field's graph is undirected)."""
         got = getattr(self, "_hops", None)
         if got is None:
-            offs = set()
+            best: dict[tuple[int, int, int], float] = {}
             for h in range(4):
                 hx, hy = DIRS[h]
                 for d, dz in self.allowed:
                     for rz in {dz, -dz}:
                         for r in self._rows((h, d, rz)):
-                            offs.add((r[0] - d * hx, r[1] - d * hy, r[2] - rz))
-            offs |= {(-a, -b, -c) for a, b, c in offs}
-            got = self._hops = np.array(sorted(offs), dtype=np.int64).reshape(-1, 3)
+                            for sgn in (1, -1):
+                                o = (sgn * (r[0] - d * hx), sgn * (r[1] - d * hy), sgn * (r[2] - rz))
+                                best[o] = min(best.get(o, math.inf), r[4])
+            keys = sorted(best)
+            got = self._hops = (
+                np.array(keys, dtype=np.int64).reshape(-1, 3),
+                np.array([best[k] for k in keys], dtype=float),
+            )
         return got
 
     def successors(self, pose: Pose):
@@ -234,15 +243,16 @@ class MoveSet:
 
 
 class HopField:
-    """Admissible lower bound, in moves, on how far each foot is from the goal stance.
+    """Admissible lower bound, in seconds, on how far each foot is from the goal stance.
 
     Every move swings one foot by one of the MoveSet's displacements (`hop_offsets`) onto a
-    stand-able vertex, so a breadth-first search over the stand-able vertices of the world as it is
-    (within a window), backwards from the goal's foot-B vertices, gives the fewest swings foot B
-    needs (hB); likewise foot A to the vertices a goal stance can have its foot A on (hA). A path
-    needs at least hA(a) + hB(b) moves, each costing at least the cheapest move. A path that
-    leaves the window needs at least the swings to its edge plus those from the edge to a goal,
-    so each field is capped by that bound and stays admissible (the window never lies)."""
+    stand-able vertex, at the cost of the cheapest move giving that displacement. Dijkstra over
+    the stand-able vertices of the world as it is (within a window), backwards from the goal's
+    foot-B vertices, gives the least time foot B's swings need (hB); likewise foot A to the
+    vertices a goal stance can have its foot A on (hA). Each move swings one foot, so a path
+    costs at least hA(a) + hB(b). A path that leaves the window needs at least the swings to its
+    edge plus those from the edge to a goal (at the cheapest move each), so each field is capped
+    by that bound and stays admissible (the window never lies)."""
 
     def __init__(self, moves: MoveSet, feet: list[Vec], goal_a: set[Vec] | None, goal_b: set[Vec]):
         w = moves.world
@@ -258,15 +268,16 @@ class HopField:
         n = len(nodes)
         idx = np.full(st.shape, -1, dtype=np.int64)
         idx[nodes[:, 0], nodes[:, 1], nodes[:, 2]] = np.arange(n)
-        offs = moves.hop_offsets()
+        offs, cost = moves.hop_offsets()
         t = nodes[:, None, :] + offs[None, :, :]
         ok = (t >= 0).all(axis=2) & (t[..., 0] < sx) & (t[..., 1] < sy) & (t[..., 2] < sz)
         src, k = np.nonzero(ok)
         tt = t[src, k]
         dst = idx[tt[:, 0], tt[:, 1], tt[:, 2]]
         keep = dst >= 0
-        graph = csr_matrix((np.ones(int(keep.sum()), dtype=np.int8), (src[keep], dst[keep])), shape=(n, n))
+        graph = csr_matrix((cost[k[keep]], (src[keep], dst[keep])), shape=(n, n))
         cheb = int(np.abs(offs[:, :2]).max())
+        self.tmin = float(cost.min())
         # swings from each vertex to the nearest window side that opens onto more world
         big = 10**6
         gx = np.arange(sx)[:, None]
@@ -306,15 +317,15 @@ class HopField:
                 reach_out = 0.0
         out = np.full(self.shape, np.inf)
         if gi:
-            dist = dijkstra(graph, directed=True, indices=gi, unweighted=True, min_only=True)
+            dist = dijkstra(graph, directed=True, indices=gi, min_only=True)
             out[nodes[:, 0], nodes[:, 1], nodes[:, 2]] = dist
-        cap = np.minimum(exit_hops.astype(float) + reach_out, np.inf)[:, :, None]
+        cap = ((exit_hops.astype(float) + reach_out) * self.tmin)[:, :, None]
         out = np.minimum(out, cap)
         # vertices not stand-able never hold a foot; leave them at the cap (unused)
         return out.ravel().tolist()
 
-    def hops(self, p: Pose) -> float | None:
-        """Lower bound on the moves from pose p to a goal, or None when a foot is outside the window."""
+    def cost_s(self, p: Pose) -> float | None:
+        """Lower bound on the seconds from pose p to a goal, or None when a foot is outside the window."""
         (ax, ay, az), (bx, by, bz) = p
         ax, ay, bx, by = ax - self.x0, ay - self.y0, bx - self.x0, by - self.y0
         sx, sy, sz = self.shape
@@ -336,6 +347,7 @@ def search(
     escalate: tuple[int, float] | None = None,
     feet_goal: Callable[[], tuple[set[Vec] | None, set[Vec]]] | None = None,
     field_after: int = FIELD_AFTER,
+    field_weight: float = FIELD_WEIGHT,
 ) -> SearchResult:
     """Cheapest move sequence from `start` to a pose with is_goal(pose).
 
@@ -354,7 +366,7 @@ def search(
     tx, ty, tz = target
 
     field: HopField | None = None
-    per_move = tmin * weight
+    field_weight = weight * field_weight
 
     def h(p: Pose) -> float:
         a, b = p
@@ -363,9 +375,9 @@ def search(
         best = (da if da < db else db) - radius
         hm = best * per_voxel if best > 0.0 else 0.0
         if field is not None:
-            n = field.hops(p)
-            if n is not None and n * per_move > hm:
-                return n * per_move
+            n = field.cost_s(p)
+            if n is not None and n * field_weight > hm:
+                return n * field_weight
         return hm
 
     if is_goal(start):
@@ -413,7 +425,7 @@ def search(
             # Past this many expansions the search goes on weighted (weighted A*): the open set
             # is re-keyed with the new weight and nothing expanded so far is thrown away.
             per_voxel = tmin / 2.0 * escalate[1]
-            per_move = tmin * escalate[1]
+            field_weight = max(escalate[1], field_weight)
             rekey = True
         if rekey:
             open_heap = [(-ng_ + h(p_), ng_, c_, p_) for _, ng_, c_, p_ in open_heap]
