@@ -2,8 +2,9 @@
 
 `milabot twin` (milabot.commands.twin) starts a `TwinServer`: it serves the page and its ES modules,
 the plan and robot model behind a session token, and one WebSocket relay that carries JSON
-between the page, the planner (a `milabot plan` subprocess) and robots (RobotLink, the binary
-Envelope protocol with HMAC authentication; keys stay in this process). docs/twin.md.
+between the page, the planner (a `milabot plan` subprocess) and robots (through the host's robot
+client `milabot.robot`: binary Envelopes, HMAC authentication; keys stay in this process).
+docs/twin.md.
 """
 
 from .server import TwinServer

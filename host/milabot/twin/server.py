@@ -357,7 +357,8 @@ class TwinServer:
         while True:
             try:
                 if link.runner is not None:
-                    await self._run_job(link)
+                    await self._run_job(link)  # it ends on its own: done, failed or given up
+                    continue
                 else:
                     await link.connect()
                     link.connected, link.error = True, ""

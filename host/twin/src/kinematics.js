@@ -3,9 +3,14 @@
 // Chain from the anchored foot: sole -> ankle (ankle_height_mm up the foot normal) -> yaw ->
 // pitch -> link 1 -> pitch_mid -> link 2 -> pitch -> ankle -> yaw -> other sole. A pitch angle is
 // measured from the foot's normal towards the other foot, so pitch_a + pitch_mid + pitch_b = pi
-// when both feet are flat on one level; a yaw angle is (direction from that foot towards the
-// other foot) - (the foot's own facing, set when it was last gripped). Joints in telemetry are in
-// the order [yaw_a, pitch_a, pitch_mid, pitch_b, yaw_b] whichever foot is anchored.
+// when both feet are flat on one level. Joints in telemetry are in the order
+// [yaw_a, pitch_a, pitch_mid, pitch_b, yaw_b] whichever foot is anchored.
+//
+// The joint vector is the master's (firmware/master_wifi/core/kinematics.h, what robots report):
+//   yaw_a = beta - psi_a,  yaw_b = psi_b - beta - pi
+// with beta the heading of the chain plane from A towards B and psi a foot's world facing. Inside
+// this file a foot's "facing yaw" is (direction from that foot towards the other) - (its facing):
+// yaw_a itself for foot A, -yaw_b for foot B (`footYaws`, `jointsFor` convert).
 
 export const HEADINGS = ['HEADING_PLUS_X', 'HEADING_PLUS_Y', 'HEADING_MINUS_X', 'HEADING_MINUS_Y'];
 
@@ -52,13 +57,30 @@ export function fk(model, s0, psi, p0, pm, p1) {
   return { sole0: s0, ankle0, mid, ankle1, sole1 };
 }
 
-// Joint vector [yaw_a, pitch_a, pitch_mid, pitch_b, yaw_b] for soles at `sa`, `sb` (mm).
+// Joint vector [yaw_a, pitch_a, pitch_mid, pitch_b, yaw_b] (the master's) for soles at `sa`, `sb`
+// (mm) and the two feet's facing yaws (anchored foot's first).
 export function jointsFor(model, anchored, sa, sb, yawAnchor, yawOther) {
   const h = model.ankle_height_mm;
   const [l1, l2] = model.links_mm;
   const [s0, s1] = anchored === 'B' ? [sb, sa] : [sa, sb];
   const r = ik([s0[0], s0[1], s0[2] + h], [s1[0], s1[1], s1[2] + h], l1, l2);
   return anchored === 'B'
-    ? [yawOther, r.p1, r.pm, r.p0, yawAnchor]
-    : [yawAnchor, r.p0, r.pm, r.p1, yawOther];
+    ? [yawOther, r.p1, r.pm, r.p0, -yawAnchor]
+    : [yawAnchor, r.p0, r.pm, r.p1, -yawOther];
+}
+
+// The facing yaws {A, B} of a joint vector (see the top: yaw_b is counted the other way).
+export function footYaws(joints) {
+  return { A: joints[0], B: -joints[4] };
+}
+
+// The chain of a joint vector drawn from the `anchored` foot's sole `sole` (mm) facing `theta`:
+// the points (fk), the body direction `psi` and the other foot's facing.
+export function chainFromJoints(model, anchored, sole, theta, joints) {
+  const [, pa, pm, pb] = joints;
+  const yaw = footYaws(joints);
+  const other = anchored === 'B' ? 'A' : 'B';
+  const [p0, p1] = anchored === 'B' ? [pb, pa] : [pa, pb];
+  const psi = theta + yaw[anchored];
+  return { ...fk(model, sole, psi, p0, pm, p1), psi, otherFacing: psi + Math.PI - yaw[other] };
 }

@@ -27,6 +27,8 @@ export class LiveMode {
     relay.on('robot', (m) => { this.state(m.id).connected = m.connected; this.state(m.id).error = m.error; this.table(); });
     relay.on('hello', (m) => { for (const r of m.robots ?? []) if (r.id) Object.assign(this.state(r.id), r); this.table(); });
     relay.on('sync_released', (m) => this.log(`sync ${m.token} released for ${m.robots.join(', ')}`, 'sync'));
+    relay.on('job_done', (m) => this.log(`${m.robot}: job ${m.job} done (${m.steps} steps)`, 'start'));
+    relay.on('job_ended', (m) => this.log(`${m.robot}: job ${m.job} ended: ${m.message}`, 'fault'));
     relay.on('started', (m) => this.newJob(m.jobs) || this.log(`job started: ${Object.entries(m.jobs).map(([r, j]) => `${r} job ${j}`).join(', ')}`, 'start'));
     els.start.addEventListener('click', () => relay.send({ type: 'start' }));
     const cmd = (kind) => () => relay.send({ type: 'command', robot: '*', kind });
@@ -49,7 +51,7 @@ export class LiveMode {
   }
 
   newJob(jobs) {
-    for (const [id, job] of Object.entries(jobs)) Object.assign(this.state(id), { job, lastDone: 0, stepId: 0, realignDeviation: 0 });
+    for (const [id, job] of Object.entries(jobs)) Object.assign(this.state(id), { job, lastDone: 0, stepId: 0, realignDeviation: 0, done: [] });
     this.clearMarkers();
   }
 
@@ -199,6 +201,7 @@ export class LiveMode {
     };
     switch (e.kind) {
       case 'STEP_DONE':
+        if (s.job && (e.jobId ?? 0) === s.job) (s.done ??= []).push(stepId);
         s.lastDone = Math.max(s.lastDone, stepId);
         if (s.stepId === stepId) s.stepId = 0;
         s.realigning = false;

@@ -4,7 +4,7 @@
 // (joints as the robot reports them) draw through the same code.
 
 import * as THREE from 'three';
-import { fk, jointsFor, wrap } from './kinematics.js';
+import { chainFromJoints, jointsFor, wrap } from './kinematics.js';
 
 const UP = new THREE.Vector3(0, 1, 0);
 export const ROBOT_COLOURS = [0x2d6cdf, 0xd9480f, 0x2b8a3e, 0x862e9c, 0xc2255c, 0x0b7285];
@@ -64,11 +64,8 @@ export class RobotView {
 
   // Draw from joint angles: `sole` (mm) of the `anchored` foot, that foot's facing `theta`.
   setJoints(anchored, sole, theta, joints, carriersClosed = []) {
-    const [ya, pa, pm, pb, yb] = joints;
-    const yaw0 = anchored === 'B' ? yb : ya;
-    const [p0, p1] = anchored === 'B' ? [pb, pa] : [pa, pb];
-    const psi = theta + yaw0;
-    const c = fk(this.model, sole, psi, p0, pm, p1);
+    const c = chainFromJoints(this.model, anchored, sole, theta, joints);
+    const psi = c.psi;
     const other = anchored === 'B' ? 'A' : 'B';
     this.soles[anchored] = c.sole0;
     this.soles[other] = c.sole1;
@@ -78,9 +75,8 @@ export class RobotView {
       this.feet[f].position.set(s[0], s[1], s[2] + 8);
       placeRod(this.ankles[f], s, ankle[f]);
     }
-    const yawOther = anchored === 'B' ? ya : yb;
     this.feet[anchored].rotation.set(0, 0, theta);
-    this.feet[other].rotation.set(0, 0, psi + Math.PI - yawOther);
+    this.feet[other].rotation.set(0, 0, c.otherFacing);
     // link_a runs from ankle A to the middle joint whichever foot is anchored
     placeRod(this.links[0], ankle.A, c.mid);
     placeRod(this.links[1], c.mid, ankle.B);

@@ -132,9 +132,9 @@ class FakeRobot:
         b = (other_mm[0], other_mm[1], other_mm[2] + ANKLE)
         p0, pm, p1, ya, yo = ik(a, b, yaw_anchor, yaw_other)
         if anchor_foot == m.FOOT_A:
-            self.joints = [ya, p0, pm, p1, yo]
+            self.joints = [ya, p0, pm, p1, -yo]  # yaw_b counts the other way (master)
         else:
-            self.joints = [yo, p1, pm, p0, ya]
+            self.joints = [yo, p1, pm, p0, -ya]
 
     def settle_joints(self):
         anchor = self.pose.anchored or m.FOOT_A

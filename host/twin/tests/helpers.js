@@ -123,3 +123,33 @@ export async function screenshot(page, name) {
   }, png.toString('base64'));
   return { file, ...stats };
 }
+
+// The software robot, milabot-sim, built by CMake under MILABOT_BUILD_DIR (default build/): its
+// path, or null when it is not built.
+export function findSim() {
+  const base = path.resolve(REPO, process.env.MILABOT_BUILD_DIR || 'build');
+  const exe = path.join(base, 'sim', 'milabot-sim');
+  return fs.existsSync(exe) ? exe : null;
+}
+
+// A plan of a short job and the milabot-sim world for it (sim_plan.py).
+export function makeSimPlan(dir, box = '4x4x4') {
+  const r = spawnSync(PYTHON, [path.join(here, 'sim_plan.py'), dir, box], { encoding: 'utf8' });
+  if (r.status !== 0) throw new Error(`sim_plan.py failed: ${r.stderr}`);
+  return JSON.parse(r.stdout.trim().split('\n').at(-1));
+}
+
+// Start milabot-sim on free localhost ports; resolves with its robots ({id, url}) once it prints
+// its ready line.
+export async function startSim(exe, world, keyFile, extra = []) {
+  const args = ['--world', world, '--key-file', keyFile, '--port', '0', ...extra];
+  const { child, found } = await startProcess(exe, args, /^(\{"event": ?"ready".*\})$/);
+  const ready = JSON.parse(found[0][1]);
+  return { child, robots: ready.robots, stop: () => child.kill('SIGTERM') };
+}
+
+// GET /world of a running milabot-sim (plain HTTP on a robot's port).
+export async function simWorld(url) {
+  const r = await fetch(url.replace('ws://', 'http://') + 'world');
+  return r.json();
+}
