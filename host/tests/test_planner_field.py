@@ -66,3 +66,16 @@ def test_field_and_manhattan_plans_both_pass_simulate():
     assert got["manhattan"]["searches"]["field"] == 0
     assert got["field"]["placements"] == got["manhattan"]["placements"]
     assert got["field"]["states_expanded"] <= got["manhattan"]["states_expanded"]
+
+
+def test_shared_stairs_use_fewer_stair_blocks_and_pass_simulate():
+    model = load_robot_model()
+    s = box_structure(8, 8, 8)
+    own = make_plan(s, robots=2, carry=3)
+    shared = make_plan(s, robots=2, carry=3, share_stairs=True)
+    for res in (own, shared):
+        assert not res.infeasible and res.metrics["placements"] == own.metrics["placements"]
+        assert simulate(res.plan, model).violations == []
+    assert 0 < shared.metrics["stairs_blocks"] < own.metrics["stairs_blocks"]
+    stairs = {b.id for b in shared.plan.structure.blocks if b.role == 1}
+    assert sorted(shared.plan.stair_removal_order) == sorted(stairs)
