@@ -132,6 +132,8 @@ class Scheduler:
         self.heuristic = "field"
         self.searches = {"manhattan": 0, "field": 0}
         self.reused = 0  # trips whose way out reused the last trip's
+        self._cols_cache: dict = {}
+        self._iv_cache = None
 
     # --- setup -----------------------------------------------------------------------------
     def add_robot(self, run: RobotRun) -> None:
@@ -399,28 +401,49 @@ class Scheduler:
         return acts
 
     # --- time placement --------------------------------------------------------------------
+    def _pose_cols(self, p: Pose) -> dict[tuple[int, int], tuple[int, int]]:
+        """The columns a body at pose p covers, each with its lowest and highest level (cached)."""
+        got = self._cols_cache.get(p)
+        if got is None:
+            cols: dict[tuple[int, int], tuple[int, int]] = {}
+            for c in body_cells(p[0], p[1], self.model.foot_clearance):
+                key = (c[0], c[1])
+                lo_hi = cols.get(key)
+                cols[key] = (c[2], c[2]) if lo_hi is None else (min(lo_hi[0], c[2]), max(lo_hi[1], c[2]))
+            if len(self._cols_cache) > 200_000:
+                self._cols_cache.clear()
+            got = self._cols_cache[p] = cols
+        return got
+
     def _intervals(self, acts: list[Action], start_pose: Pose, shift: float):
-        """(t0, t1, {column: (z0, z1)}) per action, merged over runs of one pose."""
-        clr = self.model.foot_clearance
+        """(t0, t1, {column: (z0, z1)}) per action, merged over runs of one pose (the relative
+        intervals of one trip are computed once, then shifted)."""
+        cached = self._iv_cache
+        if cached is not None and cached[0] is acts and cached[1] == start_pose:
+            rel = cached[2]
+        else:
+            rel = self._intervals_rel(acts, start_pose)
+            self._iv_cache = (acts, start_pose, rel)
+        return [(t0 + shift, t1 + shift, cols, pose, kind, poses) for t0, t1, cols, pose, kind, poses in rel]
+
+    def _intervals_rel(self, acts: list[Action], start_pose: Pose):
         out = []
         prev = start_pose
         for act in acts:
-            cols: dict[tuple[int, int], list[int]] = {}
-            poses = (prev, act.pose) if act.kind == "move" else (act.pose,)
-            for p in poses:
-                for c in body_cells(p[0], p[1], clr):
-                    key = (c[0], c[1])
+            if act.kind == "move":
+                poses = (prev, act.pose)
+                cols = dict(self._pose_cols(prev))
+                for key, (z0, z1) in self._pose_cols(act.pose).items():
                     got = cols.get(key)
-                    if got is None:
-                        cols[key] = [c[2], c[2]]
-                    else:
-                        got[0] = min(got[0], c[2])
-                        got[1] = max(got[1], c[2])
+                    cols[key] = (z0, z1) if got is None else (min(got[0], z0), max(got[1], z1))
+            else:
+                poses = (act.pose,)
+                cols = self._pose_cols(act.pose)
             if out and act.kind != "move" and out[-1][3] == act.pose and out[-1][4] != "move":
                 last = out[-1]
-                out[-1] = (last[0], act.t1 + shift, last[2], act.pose, act.kind, last[5])
+                out[-1] = (last[0], act.t1, last[2], act.pose, act.kind, last[5])
             else:
-                out.append((act.t0 + shift, act.t1 + shift, cols, act.pose, act.kind, poses))
+                out.append((act.t0, act.t1, cols, act.pose, act.kind, poses))
             prev = act.pose
         return out
 
