@@ -265,6 +265,16 @@ def test_relay_commands_pause_resume_abort(plan_file):
                 ws, lambda m: m["type"] == "step_event" and m["step_event"]["kind"] == "STEP_FAILED", log
             )
             assert failed["step_event"]["reason"] == "FAIL_ABORTED"
+            ended = await _until(ws, lambda m: m["type"] == "job_ended", log)
+            assert ended["robot"] == "r1" and ended["job"] == 1 and "FAIL_ABORTED" in ended["message"]
+            # the robot is watched again and takes the next job under a new id
+            await ws.send(json.dumps({"type": "start"}))
+            started = await _until(ws, lambda m: m["type"] in ("started", "error"), log)
+            assert started == {"type": "started", "jobs": {"r1": 2}}, started
+            await ws.send(json.dumps({"type": "start"}))
+            busy = await _until(ws, lambda m: m["type"] == "error", log)
+            assert "is running a job" in busy["message"]
+            await _until(ws, lambda m: m["type"] == "step_event" and m["step_event"]["jobId"] == 2, log)
             await ws.close()
         finally:
             await server.close()

@@ -362,7 +362,7 @@ class TwinServer:
                 else:
                     await link.connect()
                     link.connected, link.error = True, ""
-                    await self._broadcast({"type": "robot", **link.describe()})
+                    self._publish({"type": "robot", **link.describe()})
                     while link.runner is None:  # watch until a page starts a job
                         try:
                             await link.recv(RECONNECT_S)
@@ -374,7 +374,7 @@ class TwinServer:
                 link.error = str(error) or type(error).__name__
             await link.close()
             link.connected = False
-            await self._broadcast({"type": "robot", **link.describe()})
+            self._publish({"type": "robot", **link.describe()})
             await asyncio.sleep(RECONNECT_S)
 
     async def _run_job(self, link: RelayLink) -> None:
@@ -391,17 +391,21 @@ class TwinServer:
         finally:
             link.runner = None
             link.abort_requested = False
-        await self._broadcast(message)
+        self._publish(message)
+
+    def _publish(self, msg: dict) -> None:
+        """Queue a message about robots for the pages: they get them in the order they happened."""
+        if self._outbox is not None:
+            self._outbox.put_nowait(msg)
 
     def _from_robot(self, link: RelayLink, env) -> None:
         msg = envelope_to_json(env)
-        if msg is not None and self._outbox is not None:
+        if msg is not None:
             msg["robot"] = link.robot_id
-            self._outbox.put_nowait(msg)
+            self._publish(msg)
 
     def _sync_released(self, token: int, robots: list[str]) -> None:
-        if self._outbox is not None:
-            self._outbox.put_nowait({"type": "sync_released", "token": token, "robots": robots})
+        self._publish({"type": "sync_released", "token": token, "robots": robots})
 
     async def _relay_robots(self) -> None:
         """Robot messages to the pages, in the order they arrived."""
