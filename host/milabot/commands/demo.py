@@ -145,6 +145,8 @@ class SoftwareRobots:
 
 
 async def _run_programs(plan, urls: dict[str, str], key: bytes, job_id: int, log) -> list:
+    """Runs every robot's program; when one robot fails the others are stopped too (a robot that
+    waits on a sync with a failed party would wait forever): they hold where they are."""
     from ..robot.client import JobRunner, RobotLink, SyncBoard
 
     sync = SyncBoard()
@@ -154,7 +156,21 @@ async def _run_programs(plan, urls: dict[str, str], key: bytes, job_id: int, log
         )
         for r, program in zip(plan.robots, plan.programs, strict=True)
     ]
-    return await asyncio.gather(*(r.run() for r in runners), return_exceptions=True)
+    tasks = [asyncio.ensure_future(r.run()) for r in runners]
+    _, pending = await asyncio.wait(tasks, return_when=asyncio.FIRST_EXCEPTION)
+    for t in pending:
+        t.cancel()
+    for r in runners:  # a stopped robot must see its host go: it then holds
+        await r.link.close()
+    results = []
+    for t in tasks:
+        try:
+            results.append(await t)
+        except asyncio.CancelledError:
+            results.append(MilabotError("stopped: another robot failed"))
+        except BaseException as error:  # noqa: BLE001 (reported per robot)
+            results.append(error)
+    return results
 
 
 def run_on_sim(plan, workdir, *, faults: dict | None = None, build_dir=None, log_path=None) -> dict:
@@ -173,6 +189,10 @@ def run_on_sim(plan, workdir, *, faults: dict | None = None, build_dir=None, log
         with SoftwareRobots(world_for_plan(plan), key, workdir, faults=faults, build_dir=build_dir) as sim:
             results = asyncio.run(_run_programs(plan, sim.urls, key, 1, log))
             state = sim.state()
+            deadline = time.monotonic() + 30.0  # robots left mid-step finish it, then hold
+            while any(r["mode"] == "RUNNING" for r in state["robots"]) and time.monotonic() < deadline:
+                time.sleep(0.2)
+                state = sim.state()
         errors = {
             r.id: (str(res) if isinstance(res, BaseException) else "")
             for r, res in zip(plan.robots, results, strict=True)
@@ -183,17 +203,24 @@ def run_on_sim(plan, workdir, *, faults: dict | None = None, build_dir=None, log
 
 
 def compare(plan, state: dict) -> dict:
-    """The built structure (world state) against the plan: every structure and stair block placed
-    once, where and how the plan says, nothing else dropped."""
+    """The built structure (world state) against the plan: every block the plan places (its
+    programs' Place steps) placed once, where and how the plan says, nothing else dropped, no fall.
+    `in_order` also holds for a build that stopped early: what each robot placed is the start of
+    its program's placements (nothing skipped, nothing twice, nothing misplaced)."""
     from ..structure import ROLE_STAIR
 
     want = {int(b.id): b for b in plan.structure.blocks}
+    order = {
+        r.id: [int(s.place.block_id) for s in prog.steps if s.WhichOneof("action") == "place"]
+        for r, prog in zip(plan.robots, plan.programs, strict=True)
+    }
+    planned = [i for ids in order.values() for i in ids]
     placed: dict[int, list[dict]] = {}
     for b in state["blocks"]:
         placed.setdefault(int(b["id"]), []).append(b)
     twice = sorted(i for i, bs in placed.items() if len(bs) > 1)
-    unknown = sorted(i for i in placed if i not in want)
-    missing = sorted(i for i in want if i not in placed)
+    unknown = sorted(i for i in placed if i not in planned)
+    missing = sorted(i for i in planned if i not in placed)
     misplaced = []
     for i, bs in placed.items():
         b = want.get(i)
@@ -202,18 +229,16 @@ def compare(plan, state: dict) -> dict:
         got = bs[0]
         origin = [int(b.origin.x), int(b.origin.y), int(b.origin.z)]
         if got["origin"] != origin or int(got["rotation"]) != int(b.rotation) or not got["as_commanded"]:
-            misplaced.append(
-                {
-                    "id": i,
-                    "plan": origin,
-                    "rotation": int(b.rotation),
-                    "built": got["origin"],
-                    "built_rotation": got["rotation"],
-                }
-            )
+            misplaced.append({"id": i, "plan": origin, "rotation": int(b.rotation), "built": got["origin"]})
+    in_order = True
+    for rid, ids in order.items():
+        mine = [int(b["id"]) for b in state["blocks"] if b["robot"] == rid]
+        in_order &= mine == ids[: len(mine)]
     n_stair = sum(1 for b in plan.structure.blocks if b.role == ROLE_STAIR)
+    safe = not (twice or unknown or misplaced) and in_order and state["falls"] == 0
     return {
-        "planned": len(want),
+        "planned": len(planned),
+        "infeasible": [int(i.block_id) for i in plan.infeasible],
         "planned_stair_blocks": n_stair,
         "placed": len(state["blocks"]),
         "placed_twice": twice,
@@ -222,7 +247,8 @@ def compare(plan, state: dict) -> dict:
         "misplaced": sorted(misplaced, key=lambda m: m["id"]),
         "falls": state["falls"],
         "grip_misses": state["grip_misses"],
-        "matches": not (twice or missing or unknown or misplaced) and state["falls"] == 0,
+        "in_order": safe,
+        "matches": safe and not missing,
     }
 
 
@@ -264,8 +290,9 @@ def run(args) -> int:
     result = make_plan(structure, robots=args.robots, carry=args.carry)
     plan = result.plan
     if list(plan.infeasible):
-        raise MilabotError(
-            f"the planner reports {len(plan.infeasible)} infeasible blocks: {plan.infeasible[0].reason}"
+        print(
+            f"demo: the planner reports {len(plan.infeasible)} of {len(plan.structure.blocks)} blocks "
+            f"infeasible ({plan.infeasible[0].reason}); running the rest"
         )
     save_plan(plan, out / "plan.json")
     t_plan = time.perf_counter() - t0
@@ -338,7 +365,12 @@ def run(args) -> int:
         for rid, err in run_rec["errors"].items():
             if err:
                 print(f"demo: robot {rid}: {err}")
-    return 0 if cmp["matches"] else 1
+    if cmp["infeasible"]:
+        print(
+            f"demo: the plan leaves blocks {cmp['infeasible']} unbuilt (infeasible): "
+            "the bench is not complete"
+        )
+    return 0 if cmp["matches"] and not cmp["infeasible"] else 1
 
 
 def _figures(plan, state: dict, out: Path) -> None:
