@@ -132,6 +132,7 @@ class SoftwareRobots:
             return json.loads(res.read())
 
     def __exit__(self, *exc) -> None:
+        self.key_path.unlink(missing_ok=True)  # a fresh key per run; never left behind
         if self.proc is None:
             return
         self.proc.terminate()
@@ -207,7 +208,7 @@ def compare(plan, state: dict) -> dict:
     programs' Place steps) placed once, where and how the plan says, nothing else dropped, no fall.
     `in_order` also holds for a build that stopped early: what each robot placed is the start of
     its program's placements (nothing skipped, nothing twice, nothing misplaced)."""
-    from ..structure import ROLE_STAIR
+    from ..proto import plan_pb2
 
     want = {int(b.id): b for b in plan.structure.blocks}
     order = {
@@ -234,7 +235,7 @@ def compare(plan, state: dict) -> dict:
     for rid, ids in order.items():
         mine = [int(b["id"]) for b in state["blocks"] if b["robot"] == rid]
         in_order &= mine == ids[: len(mine)]
-    n_stair = sum(1 for b in plan.structure.blocks if b.role == ROLE_STAIR)
+    n_stair = sum(1 for b in plan.structure.blocks if b.role == plan_pb2.BLOCK_STAIR)
     safe = not (twice or unknown or misplaced) and in_order and state["falls"] == 0
     return {
         "planned": len(planned),
@@ -433,5 +434,7 @@ def _glb(state: dict, path: Path, pitch_mm: float) -> None:
         box = trimesh.creation.box(extents=[ex * pitch_mm, ey * pitch_mm, layers * pitch_mm])
         box.apply_translation([(x + ex / 2) * pitch_mm, (y + ey / 2) * pitch_mm, (z + layers / 2) * pitch_mm])
         parts.append(box)
-    scene = trimesh.Scene(parts) if parts else trimesh.Scene()
-    path.write_bytes(scene.export(file_type="glb"))
+    if not parts:  # nothing built: no model to write
+        path.unlink(missing_ok=True)
+        return
+    path.write_bytes(trimesh.Scene(parts).export(file_type="glb"))
