@@ -47,7 +47,10 @@ EXACT_BOUND = 1500
 # Path reuse between trips: a trip's first search leaves from the last LOCAL_SEEDS poses of the
 # last trip's way out, bounded by LOCAL_BOUND expansions, before any search from home.
 LOCAL_SEEDS = 12
-LOCAL_BOUND = 2500
+LOCAL_BOUND = 1000
+# The direct search home is tried only from a foot this close (Manhattan voxels) to home's foot
+# B: from farther up, the way back along the trail is the one it finds anyway.
+DIRECT_HOME_NEAR = 20
 REVERSE = {
     "MOVE_STEP_FULL": "MOVE_STEP_FULL",
     "MOVE_STEP_HALF": "MOVE_STEP_HALF",
@@ -362,19 +365,25 @@ class Scheduler:
                 return p in goals
 
             home = r.home
-            res = search(
-                self.moves,
-                pose,
-                lambda p: p == home,
-                tuple(float(v) for v in home[1]),
-                0.0,
-                bound=DIRECT_HOME_BOUND,
-                blocked=self._blocked_for(r.index),
-                feet_goal=(lambda: ({home[0]}, {home[1]})) if self.heuristic == "field" else None,
+            near = min(sum(abs(f[i] - home[1][i]) for i in range(3)) for f in pose) <= DIRECT_HOME_NEAR
+            res = (
+                None
+                if not near
+                else search(
+                    self.moves,
+                    pose,
+                    lambda p: p == home,
+                    tuple(float(v) for v in home[1]),
+                    0.0,
+                    bound=DIRECT_HOME_BOUND,
+                    blocked=self._blocked_for(r.index),
+                    feet_goal=(lambda: ({home[0]}, {home[1]})) if self.heuristic == "field" else None,
+                )
             )
-            self.expanded += res.expanded
-            self.searches[res.heuristic] += 1
-            if res.path is None:
+            if res is not None:
+                self.expanded += res.expanded
+                self.searches[res.heuristic] += 1
+            if res is None or res.path is None:
                 aim = trail[valid][0][1]
                 trail_feet = ({p[0] for p in goals}, {p[1] for p in goals})
                 res = self._search(
