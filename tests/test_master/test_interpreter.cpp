@@ -170,6 +170,75 @@ TEST(Interpreter, CarrierStompSyncAndHomeSteps) {
   EXPECT_EQ(rig.monitor_.violations(), 0u);
 }
 
+// Turns the same way about one anchored foot wind its yaw joint by a quarter turn each: the
+// second needs +-pi there, beyond the joints' soft limits (2.8 rad). The master re-indexes the
+// anchored foot in place before the release that frees the swing foot, only when needed.
+struct TurnRun {
+  float peak_yaw = 0.0f;       // largest |yaw target| seen
+  int anchor_openings = 0;     // times foot A (the anchor) physically opened
+  bool idle = false;
+};
+
+TurnRun run_turns(int turns) {
+  Rig rig;
+  const milabot_v1_Pose start = standard_start();
+  // Foot B circles foot A counter-clockwise: (2,0) -> (0,2) -> (-2,0) -> (0,-2) ...
+  const milabot_v1_Vec3i spots[4] = {vec(2, 0, 0), vec(0, 2, 0), vec(-2, 0, 0), vec(0, -2, 0)};
+  const milabot_v1_Heading headings[4] = {PX, PY, milabot_v1_Heading_HEADING_MINUS_X, MY};
+  std::vector<milabot_v1_Step> steps;
+  uint32_t id = 1;
+  for (int t = 1; t <= turns; ++t) {
+    steps.push_back(release_step(id++, B));
+    steps.push_back(move_step(id++, milabot_v1_MoveKind_MOVE_TURN_LEFT, B, spots[t % 4],
+                              headings[t % 4]));
+    steps.push_back(grip_step(id++, B));
+  }
+  EXPECT_EQ(rig.submit(1, steps, true, &start), milabot_v1_ErrorCode_ERROR_NONE);
+  TurnRun run;
+  bool a_was_closed = true;
+  for (int i = 0; i < 20000; ++i) {
+    rig.tick();
+    run.peak_yaw = fmaxf(run.peak_yaw, fabsf(rig.joints_[0].target()));
+    run.peak_yaw = fmaxf(run.peak_yaw, fabsf(rig.joints_[4].target()));
+    const bool a_closed = rig.feet_[0].physically_closed();
+    if (a_was_closed && !a_closed) ++run.anchor_openings;
+    a_was_closed = a_closed;
+    if (rig.interpreter_.state() == State::kIdle || rig.interpreter_.state() == State::kFault) {
+      break;
+    }
+  }
+  run.idle = rig.interpreter_.state() == State::kIdle;
+  EXPECT_EQ(rig.done_ids().size(), static_cast<size_t>(3 * turns));
+  EXPECT_EQ(rig.monitor_.violations(), 0u);
+  EXPECT_TRUE(rig.feet_[0].physically_closed());
+  EXPECT_TRUE(rig.feet_[1].physically_closed());
+  const milabot_v1_Pose& p = rig.interpreter_.pose();
+  EXPECT_EQ(p.foot_a.x, 0);
+  EXPECT_EQ(p.foot_a.y, 0);
+  EXPECT_EQ(p.foot_b.x, spots[turns % 4].x);
+  EXPECT_EQ(p.foot_b.y, spots[turns % 4].y);
+  return run;
+}
+
+TEST(Interpreter, ReindexesTheAnchoredFootBeforeASecondTurnTheSameWay) {
+  const float limit = master::InterpreterParams().yaw_limit_rad;
+  {
+    SCOPED_TRACE("one turn: no re-index");
+    const TurnRun r = run_turns(1);
+    EXPECT_TRUE(r.idle);
+    EXPECT_EQ(r.anchor_openings, 0);
+    EXPECT_NEAR(r.peak_yaw, 0.5f * master::kPi, 1e-3f);
+  }
+  for (int turns = 2; turns <= 4; ++turns) {
+    SCOPED_TRACE(turns);
+    const TurnRun r = run_turns(turns);
+    EXPECT_TRUE(r.idle);
+    EXPECT_LE(r.peak_yaw, limit);
+    EXPECT_GE(r.anchor_openings, 1);
+    EXPECT_LE(r.anchor_openings, turns - 1);
+  }
+}
+
 TEST(Interpreter, RefusesToOpenAFootWhileTheOtherIsNotClosed) {
   Rig rig;
   const milabot_v1_Pose start = standard_start();

@@ -133,6 +133,34 @@ TEST(Motion, SwingLiftsTransfersAndLandsFlat) {
   EXPECT_NEAR(end.z, 0.0f, 1e-4f);
 }
 
+// From a wide flat stance (d = 4) to a turn two levels up (d = 3, dz = 2): the upper patch's
+// hover level is out of reach above the lower foot, so the foot hovers over its own level first
+// and ramps up during the transfer (the cube's plan does this).
+TEST(Motion, ClimbFromAWideStanceRampsTheHoverLevel) {
+  MotionParams p;
+  const FootFrame a = lattice_foot(g, 0, 0, 0, -0.5f * kPi);
+  const FootFrame from = lattice_foot(g, 0, -4, 0, 0.5f * kPi);
+  const FootFrame to = lattice_foot(g, 3, 0, 2, kPi);
+  JointVector start;
+  ASSERT_EQ(solve(g, a, from, true, JointVector(), &start), IkStatus::kOk);
+  MotionPlan plan;
+  ASSERT_EQ(plan_swing(g, p, a, true, from, to, start, &plan), IkStatus::kOk);
+  float last_z = -1.0f;
+  for (int i = 1; i < plan.count - 1; ++i) {
+    FootFrame f;
+    forward(g, a, plan.points[i], &f);
+    EXPECT_GE(f.z, p.lift_m - 1e-3f) << "waypoint " << i << " below the lower hover level";
+    EXPECT_GE(f.z, last_z - 1e-3f) << "waypoint " << i << " goes down on the way up";
+    last_z = f.z;
+  }
+  EXPECT_NEAR(last_z, 2 * g.pitch_m + p.lift_m, 1e-3f);
+  FootFrame end;
+  forward(g, a, plan.points[plan.count - 1], &end);
+  EXPECT_NEAR(end.x, to.x, 1e-4f);
+  EXPECT_NEAR(end.y, to.y, 1e-4f);
+  EXPECT_NEAR(end.z, to.z, 1e-4f);
+}
+
 TEST(Motion, SegmentsAreTimeSynchronised) {
   MotionParams p;
   JointVector a, b;

@@ -89,6 +89,7 @@ const char* state_name(Interpreter::State state) {
     case Interpreter::State::kCarrier: return "carrier";
     case Interpreter::State::kWaitSync: return "wait_sync";
     case Interpreter::State::kHome: return "home";
+    case Interpreter::State::kReindex: return "reindex";
     case Interpreter::State::kHolding: return "holding";
     case Interpreter::State::kReopen: return "reopen";
     case Interpreter::State::kFault: return "fault";
@@ -503,6 +504,15 @@ void Interpreter::realign(uint32_t now_ms) {
 }
 
 void Interpreter::motion_done(uint32_t now_ms) {
+  if (reindex_foot_ >= 0) {  // re-indexed foot down on its patch: grip it again
+    const uint8_t f = static_cast<uint8_t>(reindex_foot_);
+    foot_yaw_[f] = reindex_yaw_;
+    close_foot(f);
+    phase_ = 2;
+    phase_start_ms_ = now_ms;
+    state_ = State::kReindex;
+    return;
+  }
   if (excursion_ == 1) {  // leg A over the cell: drop or take the block
     io_.command_carrier(carrier_, true);
     phase_ = 0;
@@ -529,6 +539,129 @@ void Interpreter::motion_done(uint32_t now_ms) {
     foot_yaw_[swing_foot_] = static_cast<float>(swing_heading_) * 0.5f * kPi;
   }
   finish_step(now_ms);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Re-indexing an anchored foot in place.
+//
+// The anchored foot's yaw joint turns with the body on every turn (yaw_a = beta - psi_a) while
+// its foot stays put, so two turns the same way about one anchor need +-pi there, beyond the
+// joints' soft limits. A foot grips the middle of a 2x2 patch of voxel tops, symmetric under
+// quarter turns: with the other foot gripped and reporting closed the master releases it, lifts
+// it, turns its yaw joint back by a quarter or half turn, lowers it on the same patch and grips
+// it. The lattice pose does not change; only the foot's world yaw (foot_yaw_) does.
+
+// World yaw of a swing foot landing at `target`: square on the lattice, facing the anchored foot.
+// The swinging foot's yaw joint so unwinds to 0 at every step; turning with the body instead
+// would keep each turn's quarter turn in the yaw joints.
+float Interpreter::landing_yaw(const milabot_v1_Vec3i& anchor,
+                               const milabot_v1_Vec3i& target) const {
+  return round_quarter(atan2f(static_cast<float>(anchor.y - target.y),
+                              static_cast<float>(anchor.x - target.x)));
+}
+
+// The largest |yaw joint| over the current stance (anchor's world yaw `anchor_yaw`) and the
+// swing of `m` about `anchor` from there; a huge value when it cannot be planned or a yaw
+// joint would jump (wrap) between waypoints.
+float Interpreter::swing_yaw_peak(uint8_t anchor, float anchor_yaw, const milabot_v1_Move& m,
+                                  const JointVector& hint) const {
+  const float kBad = 1e9f;
+  const uint8_t swing = anchor == 0 ? 1 : 0;
+  const milabot_v1_Vec3i& ap = foot_pos(pose_, anchor);
+  const FootFrame anchor_f = lattice_foot(geometry_, ap.x, ap.y, ap.z, anchor_yaw);
+  const FootFrame from = foot_frame(swing);
+  JointVector stance;
+  const IkStatus st = anchor == 0 ? solve(geometry_, anchor_f, from, true, hint, &stance)
+                                  : solve(geometry_, from, anchor_f, false, hint, &stance);
+  if (st != IkStatus::kOk) return kBad;
+  const FootFrame to = lattice_foot(geometry_, m.target.x, m.target.y, m.target.z,
+                                    landing_yaw(ap, m.target));
+  MotionPlan plan;
+  if (plan_swing(geometry_, params_.motion, anchor_f, anchor == 0, from, to, stance, &plan) !=
+      IkStatus::kOk) {
+    return kBad;
+  }
+  float peak = 0.0f;
+  for (uint8_t i = 0; i < plan.count; ++i) {
+    for (int j = kYawA; j <= kYawB; j += kYawB - kYawA) {
+      const float v = fabsf(plan.points[i].q[j]);
+      if (v > peak) peak = v;
+      if (i > 0 && fabsf(plan.points[i].q[j] - plan.points[i - 1].q[j]) > 0.5f * kPi + 0.2f) {
+        return kBad;
+      }
+    }
+  }
+  return peak;
+}
+
+// Before releasing `release_foot`: would the next queued Move of that foot take a yaw joint past
+// its limit? If so, and a re-index of the other foot by a quarter or half turn fixes it, true
+// with that foot's new world yaw in `new_yaw`.
+bool Interpreter::reindex_needed(uint8_t release_foot, float* new_yaw) const {
+  const milabot_v1_Move* next = nullptr;
+  for (size_t i = 0; i < count_ && next == nullptr; ++i) {
+    const milabot_v1_Step& s = queue_[(head_ + i) % kQueueCapacity];
+    if (s.which_action == milabot_v1_Step_move_tag) {
+      if (foot_index(s.action.move.swing_foot) != release_foot) return false;
+      next = &s.action.move;
+    } else if (s.which_action != milabot_v1_Step_pick_tag &&
+               s.which_action != milabot_v1_Step_place_tag &&
+               s.which_action != milabot_v1_Step_stomp_tag &&
+               s.which_action != milabot_v1_Step_wait_sync_tag) {
+      return false;  // the feet change before any move: nothing to look ahead to
+    }
+  }
+  if (next == nullptr) return false;
+  const uint8_t anchor = release_foot == 0 ? 1 : 0;
+  const float limit = params_.yaw_limit_rad;
+  if (swing_yaw_peak(anchor, foot_yaw_[anchor], *next, setpoint_) <= limit) return false;
+  // Candidates: the anchor's world yaw turned by a quarter turn either way or a half turn. The
+  // re-index swings it about the release foot (still gripped) with its yaw only changing.
+  const milabot_v1_Vec3i& ap = foot_pos(pose_, anchor);
+  const FootFrame here = foot_frame(anchor);
+  const FootFrame pivot = foot_frame(release_foot);
+  float best = limit;
+  bool found = false;
+  const float turns[3] = {1.0f, -1.0f, 2.0f};
+  for (int c = 0; c < 3; ++c) {
+    const float yaw = wrap_angle(foot_yaw_[anchor] + turns[c] * 0.5f * kPi);
+    FootFrame there = lattice_foot(geometry_, ap.x, ap.y, ap.z, yaw);
+    MotionPlan plan;
+    if (plan_swing(geometry_, params_.motion, pivot, release_foot == 0, here, there, setpoint_,
+                   &plan) != IkStatus::kOk) {
+      continue;
+    }
+    bool ok = true;
+    for (uint8_t i = 0; i < plan.count && ok; ++i) {
+      ok = fabsf(plan.points[i].q[kYawA]) <= limit && fabsf(plan.points[i].q[kYawB]) <= limit;
+    }
+    if (!ok) continue;
+    const float peak = swing_yaw_peak(anchor, yaw, *next, plan.points[plan.count - 1]);
+    if (peak <= best) {
+      best = peak;
+      *new_yaw = yaw;
+      found = true;
+    }
+  }
+  return found;
+}
+
+// The re-indexed foot is open: lift it, turn it in place to reindex_yaw_, lower it.
+bool Interpreter::start_reindex_motion(uint32_t now_ms) {
+  const uint8_t f = static_cast<uint8_t>(reindex_foot_);
+  const uint8_t pivot = f == 0 ? 1 : 0;
+  const FootFrame from = foot_frame(f);
+  FootFrame to = from;
+  to.yaw = reindex_yaw_;
+  swing_foot_ = f;
+  if (plan_swing(geometry_, params_.motion, foot_frame(pivot), pivot == 0, from, to, setpoint_,
+                 &plan_) != IkStatus::kOk) {
+    fail(milabot_v1_FailReason_FAIL_UNREACHABLE, now_ms);
+    return false;
+  }
+  plan_index_ = 0;
+  start_segment(now_ms, 1.0f);
+  return true;
 }
 
 // Starts the motion of the current Move or Stomp step; false (and a failure) when it cannot.
@@ -559,9 +692,7 @@ bool Interpreter::start_plan(uint32_t now_ms) {
     // A faces B, B faces A), so its yaw joint unwinds to 0 at every step. Turning with the body
     // instead keeps each turn's quarter turn in the yaw joints, and a few turns the same way wind
     // them past the joints' soft limits (+-2.8 rad), which the real joints refuse (milabot-sim).
-    const milabot_v1_Vec3i& a = foot_pos(pose_, anchor);
-    const float yaw_to = round_quarter(atan2f(static_cast<float>(a.y - m.target.y),
-                                              static_cast<float>(a.x - m.target.x)));
+    const float yaw_to = landing_yaw(foot_pos(pose_, anchor), m.target);
     swing_heading_ = static_cast<int32_t>(floorf(yaw_to / (0.5f * kPi) + 0.5f));
     swing_target_ = m.target;
     const FootFrame to = lattice_foot(geometry_, m.target.x, m.target.y, m.target.z, yaw_to);
@@ -605,7 +736,19 @@ bool Interpreter::start_excursion(uint32_t now_ms, bool out) {
     to.x = (static_cast<float>(c.x) + 0.5f) * geometry_.pitch_m;
     to.y = (static_cast<float>(c.y) + 0.5f) * geometry_.pitch_m;
     to.z = (static_cast<float>(c.z) + 1.5f) * geometry_.pitch_m;
+    // Leg A keeps its world yaw over the cell unless that winds its yaw joint past the soft
+    // limit (the body turns about foot B): then it turns by a half turn (a block's footprint is
+    // symmetric under it) or, failing that, a quarter turn. It comes back to its own yaw.
+    const float beta = atan2f(anchor.y - to.y, anchor.x - to.x);
+    const float turns[4] = {0.0f, 2.0f, 1.0f, -1.0f};
     to.yaw = from.yaw;
+    for (int k = 0; k < 4; ++k) {
+      const float yaw = wrap_angle(from.yaw + turns[k] * 0.5f * kPi);
+      if (fabsf(wrap_angle(beta - yaw)) <= params_.yaw_limit_rad - 0.2f) {
+        to.yaw = yaw;
+        break;
+      }
+    }
   } else {
     from = drop_point_;
     to = excursion_home_;
@@ -699,6 +842,7 @@ void Interpreter::emit(milabot_v1_StepEventKind kind, milabot_v1_FailReason reas
 void Interpreter::fail(milabot_v1_FailReason reason, uint32_t now_ms) {
   (void)now_ms;
   if (state_ == State::kFault) return;
+  reindex_foot_ = -1;
   emit(milabot_v1_StepEventKind_STEP_FAILED, reason, attempt_);
   running_ = false;
   failure_ = reason;
@@ -767,6 +911,18 @@ void Interpreter::begin_step(uint32_t now_ms) {
       return;
     case milabot_v1_Step_release_tag: {
       const uint8_t f = foot_index(current_.action.release.foot);
+      float yaw = 0.0f;
+      if (reindex_needed(f, &yaw)) {
+        const uint8_t other = f == 0 ? 1 : 0;
+        if (!open_foot(other)) {
+          fail(milabot_v1_FailReason_FAIL_FOOT_RULE, now_ms);
+          return;
+        }
+        reindex_foot_ = static_cast<int8_t>(other);
+        reindex_yaw_ = yaw;
+        state_ = State::kReindex;
+        return;
+      }
       if (!open_foot(f)) {
         fail(milabot_v1_FailReason_FAIL_FOOT_RULE, now_ms);
         return;
@@ -869,6 +1025,29 @@ void Interpreter::tick(uint32_t now_ms) {
     case State::kRealignBack:
       run_motion(now_ms);
       return;
+    case State::kReindex: {
+      // phase 0: the re-indexed foot opening; phase 2: closing again (the motion in between).
+      const uint8_t f = static_cast<uint8_t>(reindex_foot_);
+      GripperReport r;
+      io_.foot(f, &r);
+      if (phase_ == 0 && r.state == GripState::kOpen) {
+        start_reindex_motion(now_ms);
+      } else if (phase_ == 2 && r.state == GripState::kClosed) {
+        reindex_foot_ = -1;
+        const uint8_t release = foot_index(current_.action.release.foot);
+        if (!open_foot(release)) {
+          fail(milabot_v1_FailReason_FAIL_FOOT_RULE, now_ms);
+          return;
+        }
+        phase_ = 0;
+        phase_start_ms_ = now_ms;
+        state_ = State::kRelease;
+      } else if (r.state == GripState::kJammed ||
+                 now_ms - phase_start_ms_ > params_.gripper_timeout_ms) {
+        fail(milabot_v1_FailReason_FAIL_GRIPPER_JAMMED, now_ms);
+      }
+      return;
+    }
     case State::kCarrier: {
       GripperReport r;
       io_.carrier(carrier_, &r);

@@ -16,6 +16,11 @@
 //     kHolding (both feet commanded closed; PAUSED, HOLDING or, after abort, kIdle)
 //   kHolding --resume--> kReopen (re-opens the foot the hold closed, foot rule checked) --> kReady
 //   kFault   --CLEAR_FAULT--> kIdle (job dropped; latched faults cleared on purpose)
+//   kRelease of foot X, when the next queued Move of X would wind the other foot Y's yaw joint
+//     past yaw_limit_rad: first kReindex (open Y, X reporting closed) -> kMove (lift Y, turn its
+//     yaw joint back a quarter or half turn, lower it on the same patch) -> kReindex (close Y,
+//     wait for CLOSED) -> then the release of X as usual (the patch is symmetric under quarter
+//     turns, so the lattice pose does not change)
 //
 // Safety rules, checked here and again in the bus manager:
 //   * a foot is opened only when the other foot REPORTS closed (fresh from its module) and is
@@ -60,6 +65,9 @@ struct InterpreterParams {
   uint32_t gripper_timeout_ms = 3000;
   uint32_t carrier_dwell_ms = 400;      // carrier held open for the block to drop in or out
   float stomp_press_m = 0.003f;
+  // The yaw joints' soft limit (joint modules, joint_params.h): a swing that would take a yaw
+  // joint beyond it first re-indexes the anchored foot in place (kReindex).
+  float yaw_limit_rad = 2.8f;
 };
 
 class Interpreter {
@@ -76,6 +84,7 @@ class Interpreter {
     kCarrier,
     kWaitSync,
     kHome,
+    kReindex,
     kHolding,
     kReopen,
     kFault,
@@ -144,6 +153,11 @@ class Interpreter {
   void pop_front(milabot_v1_Step* out);
   void push_front(const milabot_v1_Step& step);
   void drop_job();
+  float landing_yaw(const milabot_v1_Vec3i& anchor, const milabot_v1_Vec3i& target) const;
+  float swing_yaw_peak(uint8_t anchor, float anchor_yaw, const milabot_v1_Move& m,
+                       const JointVector& hint) const;
+  bool reindex_needed(uint8_t release_foot, float* new_yaw) const;
+  bool start_reindex_motion(uint32_t now_ms);
 
   RobotIo& io_;
   StepEventSink* events_ = nullptr;
@@ -195,6 +209,8 @@ class Interpreter {
   bool sync_released_ = false;
   milabot_v1_Vec3i swing_target_;
   int32_t swing_heading_ = 0;
+  int8_t reindex_foot_ = -1;  // foot being re-indexed in place (kReindex), or -1
+  float reindex_yaw_ = 0.0f;  // its world yaw afterwards
 };
 
 const char* state_name(Interpreter::State state);

@@ -30,9 +30,18 @@ IkStatus plan_swing(const Geometry& g, const MotionParams& p, const FootFrame& a
   out->count = 0;
   out->points[out->count++] = start;
   const float hover = (from.z > to.z ? from.z : to.z) + p.lift_m;
+  // Climbing from a wide stance, the higher patch's hover level can be out of reach above the
+  // lower foot (d = 4 flat to d = 3 two levels up): then the foot hovers over its own level and
+  // the transfer ramps the height from one hover level to the other.
+  const float hover_from = from.z + p.lift_m;
+  const float hover_to = to.z + p.lift_m;
   FootFrame f = from;
   f.z = hover;
   IkStatus s = append(g, anchor, anchored_a, f, out);
+  if (s == IkStatus::kTooFar && hover_from < hover) {
+    f.z = hover_from;
+    s = append(g, anchor, anchored_a, f, out);
+  }
   if (s != IkStatus::kOk) return s;
   // Transfer: polar about the anchored foot unless the foot passes over it (a flip).
   const float ax0 = from.x - anchor.x, ay0 = from.y - anchor.y;
@@ -66,11 +75,22 @@ IkStatus plan_swing(const Geometry& g, const MotionParams& p, const FootFrame& a
       if (v.z < zmin) v.z = zmin;
     }
     s = append(g, anchor, anchored_a, v, out);
+    if (s == IkStatus::kTooFar) {
+      const float ramp = lerpf(hover_from, hover_to, t);
+      if (ramp < v.z) {
+        v.z = ramp;
+        s = append(g, anchor, anchored_a, v, out);
+      }
+    }
     if (s != IkStatus::kOk) return s;
   }
   f = to;
   f.z = hover;
   s = append(g, anchor, anchored_a, f, out);
+  if (s == IkStatus::kTooFar && hover_to < hover) {
+    f.z = hover_to;
+    s = append(g, anchor, anchored_a, f, out);
+  }
   if (s != IkStatus::kOk) return s;
   return append(g, anchor, anchored_a, to, out);
 }
