@@ -26,7 +26,15 @@ try:
 except MilabotError:
     HAVE_SIM = False
 
-pytestmark = pytest.mark.skipif(not HAVE_SIM, reason="milabot-sim is not built (MILABOT_BUILD_DIR)")
+# Every run is bounded in wall-clock time: a robot that waits forever (a sync nobody releases, a
+# lost event) fails the test instead of hanging the suite. The signal method raises in the test's
+# own thread, so the software robots' context manager still stops milabot-sim.
+E2E_TIMEOUT_S = 90
+
+pytestmark = [
+    pytest.mark.skipif(not HAVE_SIM, reason="milabot-sim is not built (MILABOT_BUILD_DIR)"),
+    pytest.mark.timeout(E2E_TIMEOUT_S, method="signal"),
+]
 
 
 @pytest.fixture(scope="module")
@@ -81,8 +89,7 @@ def test_cube_with_one_robot_places_its_blocks_in_order(cube_plan, tmp_path):
     assert cmp["placed"] >= 1
     if not cmp["matches"]:
         pytest.xfail(
-            "the cube's program turns twice the same way about one anchored foot; the anchored yaw "
-            f"joint would need +-pi, beyond the joints' soft limits (robot: {rec['errors']})"
+            f"cube not complete: placed {cmp['placed']} of {cmp['planned']} (robot: {rec['errors']})"
         )
 
 
