@@ -363,6 +363,9 @@ class _Replay:
                 problems.append(f"place rotation {body.rotation} is not 0..3 quarter turns")
             if not body.HasField("origin"):
                 problems.append("place has no origin")
+            size = (body.size.x, body.size.y, body.size.z)
+            if any(size) and min(size) < 1:
+                problems.append(f"place size {list(size)} is neither all zero (unknown) nor all >= 1")
             if body.block_id in self.placed:
                 problems.append(f"block {body.block_id} is placed a second time")
             self.placed.add(body.block_id)
@@ -514,9 +517,17 @@ class ProgramBuilder:
     def pick(self, carrier: int, block_id: int, feed: Vec):
         return self._add("pick", "pick", carrier=carrier, block_id=block_id, feed=tuple(feed))
 
-    def place(self, carrier: int, block_id: int, origin: Vec, rotation: int = 0):
+    def place(self, carrier: int, block_id: int, origin: Vec, rotation: int = 0, size: Vec | None = None):
+        """`size` = the block's extent in voxels after rotation (the master aims at its centre)."""
+        extra = {} if size is None else {"size": tuple(int(v) for v in size)}
         return self._add(
-            "place", "place", carrier=carrier, block_id=block_id, origin=tuple(origin), rotation=rotation
+            "place",
+            "place",
+            carrier=carrier,
+            block_id=block_id,
+            origin=tuple(origin),
+            rotation=rotation,
+            **extra,
         )
 
     def stomp(self, foot: int):

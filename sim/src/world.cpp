@@ -239,8 +239,14 @@ void World::carrier_opened(size_t r, int k, const PlaceIntent& place, double now
   under_carrier(b, &over);
   // The block drops from the carrier into the column under it: at the commanded place when the
   // robot really is over it, else wherever it hangs.
-  const bool there = place.valid && over.x == place.origin.x && over.y == place.origin.y &&
-                     over.z >= place.origin.z;
+  // "Over it" = above any column of its footprint (the master aims at the footprint's centre,
+  // or at the origin voxel when the step does not give the block's size).
+  bool there = false;
+  if (place.valid && over.z >= place.origin.z) {
+    for (const Cell& c : block_cells(spec, place.origin, place.rotation)) {
+      if (c.x == over.x && c.y == over.y) there = true;
+    }
+  }
   Cell target = there ? place.origin : Cell{over.x, over.y, over.z < 0 ? 0 : over.z};
   const uint32_t rotation = place.valid ? place.rotation : 0;
   pb.as_commanded = there;

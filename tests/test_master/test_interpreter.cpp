@@ -170,6 +170,56 @@ TEST(Interpreter, CarrierStompSyncAndHomeSteps) {
   EXPECT_EQ(rig.monitor_.violations(), 0u);
 }
 
+// A place that gives the block's size drops it over the centre of its footprint (here a vertex
+// in y, between the block's two voxels) with the sole at its top; without a size, over the
+// origin voxel, half a pitch above it, as before.
+TEST(Interpreter, PlaceWithSizeAimsAtTheFootprintCentre) {
+  struct Case {
+    const char* name;
+    milabot_v1_Vec3i size;
+    float x, y, z;  // the expected drop point, in pitches
+  };
+  const Case cases[] = {{"no size", vec(0, 0, 0), -0.5f, -0.5f, 1.5f},
+                        {"1x2x1", vec(1, 2, 1), -0.5f, 0.0f, 1.0f},
+                        {"1x2x2", vec(1, 2, 2), -0.5f, 0.0f, 2.0f}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    Rig rig;
+    const milabot_v1_Pose start = standard_start();
+    milabot_v1_Step place = carrier_step(2, false, 1);
+    place.action.place.has_origin = true;
+    place.action.place.origin = vec(-1, -1, 0);
+    place.action.place.has_size = c.size.x != 0;
+    place.action.place.size = c.size;
+    ASSERT_EQ(rig.submit(4, {release_step(1, A), place, grip_step(3, A)}, true, &start),
+              milabot_v1_ErrorCode_ERROR_NONE);
+    master::Geometry g;
+    int opened = 0;
+    bus::GripperState prev = bus::GripperState::kClosed;
+    for (int i = 0; i < 6000 && rig.interpreter_.state() != State::kIdle; ++i) {
+      rig.tick();
+      const bus::GripperState now = rig.carriers_[0].state();
+      if (now == bus::GripperState::kOpening && prev != now) {
+        master::FootFrame drop;  // forward kinematics from the drop point must land on foot B
+        drop.x = c.x * g.pitch_m;
+        drop.y = c.y * g.pitch_m;
+        drop.z = c.z * g.pitch_m;
+        master::FootFrame fb;
+        master::forward(g, drop, rig.interpreter_.setpoint(), &fb);
+        EXPECT_NEAR(fb.x, 2 * g.pitch_m, 2e-3f);
+        EXPECT_NEAR(fb.y, 0.0f, 2e-3f);
+        EXPECT_NEAR(fb.z, 0.0f, 2e-3f);
+        ++opened;
+      }
+      prev = now;
+    }
+    ASSERT_EQ(rig.interpreter_.state(), State::kIdle) << master::state_name(rig.interpreter_.state());
+    EXPECT_EQ(opened, 1);
+    EXPECT_EQ(rig.done_ids(), (std::vector<uint32_t>{1, 2, 3}));
+    EXPECT_EQ(rig.monitor_.violations(), 0u);
+  }
+}
+
 // Turns the same way about one anchored foot wind its yaw joint by a quarter turn each: the
 // second needs +-pi there, beyond the joints' soft limits (2.8 rad). The master re-indexes the
 // anchored foot in place before the release that frees the swing foot, only when needed.

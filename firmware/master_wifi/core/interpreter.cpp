@@ -711,7 +711,8 @@ bool Interpreter::start_plan(uint32_t now_ms) {
 }
 
 // Pick and place swing the released leg A about the gripped foot B: out to hover over the cell
-// (the feed cell, or the block's origin voxel) with the sole half a pitch above its top, and
+// (the feed cell; for a place the centre of the block's footprint, or its origin voxel when the
+// step gives no size) with the sole half a pitch above its top, and
 // back onto foot A's own place afterwards (docs/steps.md: excursions do not change the pose).
 bool Interpreter::start_excursion(uint32_t now_ms, bool out) {
   GripperReport a, b;
@@ -733,9 +734,22 @@ bool Interpreter::start_excursion(uint32_t now_ms, bool out) {
                                     : current_.action.place.origin;
     excursion_home_ = foot_frame(0);
     from = excursion_home_;
-    to.x = (static_cast<float>(c.x) + 0.5f) * geometry_.pitch_m;
-    to.y = (static_cast<float>(c.y) + 0.5f) * geometry_.pitch_m;
-    to.z = (static_cast<float>(c.z) + 1.5f) * geometry_.pitch_m;
+    // Over the cell's centre with the sole half a pitch above its top or, for a place that gives
+    // the block's size, over the centre of its footprint (a vertex or a voxel centre) with the
+    // sole at the block's top, where the planner checked its reach (plan_swing comes down onto
+    // it from lift_m above).
+    float cx = 0.5f, cy = 0.5f, top = 1.5f;
+    if (current_.which_action == milabot_v1_Step_place_tag && current_.action.place.has_size) {
+      const milabot_v1_Vec3i& n = current_.action.place.size;
+      if (n.x > 0 && n.y > 0 && n.z > 0) {
+        cx = 0.5f * static_cast<float>(n.x);
+        cy = 0.5f * static_cast<float>(n.y);
+        top = static_cast<float>(n.z);
+      }
+    }
+    to.x = (static_cast<float>(c.x) + cx) * geometry_.pitch_m;
+    to.y = (static_cast<float>(c.y) + cy) * geometry_.pitch_m;
+    to.z = (static_cast<float>(c.z) + top) * geometry_.pitch_m;
     // Leg A keeps its world yaw over the cell unless that winds its yaw joint past the soft
     // limit (the body turns about foot B): then it turns by a half turn (a block's footprint is
     // symmetric under it) or, failing that, a quarter turn. It comes back to its own yaw.

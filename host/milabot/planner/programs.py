@@ -53,7 +53,8 @@ def _emit(b: steps.ProgramBuilder, act: Action, blocks: dict, feed, parties: dic
         return b.pick(act.carrier, act.block, (int(feed[0]), int(feed[1]), 0))
     if k == "place":
         blk = blocks[act.block]
-        return b.place(act.carrier, act.block, tuple(int(v) for v in blk.origin), int(blk.rotation))
+        origin = tuple(int(v) for v in blk.origin)
+        return b.place(act.carrier, act.block, origin, int(blk.rotation), size=blk.extent)
     if k == "stomp":
         return b.stomp(FEET[act.foot])
     if k == "wait":

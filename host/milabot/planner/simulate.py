@@ -228,14 +228,16 @@ def simulate(plan, model: RobotModel) -> SimReport:
                 out.append(Violation(r.id, sid, _v(pl.origin), f"block {bid} is not in the plan's structure"))
             else:
                 origin = tuple(int(v) for v in b.origin)
-                if _v(pl.origin) != origin or pl.rotation != b.rotation:
+                size = _v(pl.size)
+                if _v(pl.origin) != origin or pl.rotation != b.rotation or size not in ((0, 0, 0), b.extent):
                     out.append(
                         Violation(
                             r.id,
                             sid,
                             _v(pl.origin),
                             f"block {bid} placed at {list(_v(pl.origin))} "
-                            f"rot {pl.rotation}, the structure has {list(origin)} rot {b.rotation}",
+                            f"rot {pl.rotation} size {list(size)}, the structure has {list(origin)} "
+                            f"rot {b.rotation} size {list(b.extent)}",
                         )
                     )
                 if bid in placed_set:
