@@ -17,6 +17,7 @@
 #include "interpreter.h"
 #include "kinematics.h"
 #include "milabot.pb.h"
+#include "pb_builders.h"
 #include "session.h"
 #include "sim_clock.h"
 
@@ -64,24 +65,8 @@ inline std::vector<uint8_t> encode(const milabot_v1_Envelope& env) {
   return buf;
 }
 
-inline milabot_v1_Vec3i vec(int32_t x, int32_t y, int32_t z) {
-  milabot_v1_Vec3i v = milabot_v1_Vec3i_init_zero;
-  v.x = x;
-  v.y = y;
-  v.z = z;
-  return v;
-}
-
-inline milabot_v1_Pose pose(milabot_v1_Vec3i a, milabot_v1_Vec3i b, milabot_v1_Heading h,
-                            milabot_v1_Foot anchored) {
-  milabot_v1_Pose p = milabot_v1_Pose_init_zero;
-  p.has_foot_a = p.has_foot_b = true;
-  p.foot_a = a;
-  p.foot_b = b;
-  p.heading = h;
-  p.anchored = anchored;
-  return p;
-}
+using pb_builders::pose;
+using pb_builders::vec;
 
 inline milabot_v1_Step grip_step(uint32_t id, milabot_v1_Foot f) {
   milabot_v1_Step s = milabot_v1_Step_init_zero;
