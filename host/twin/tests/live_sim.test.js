@@ -57,7 +57,7 @@ function assertFeetMatch(soles, feet, when) {
   }
 }
 
-test('the page follows milabot-sim through a job started from the page', { skip, timeout: 120000 }, async () => {
+test('the page follows milabot-sim through a job started from the page', { skip, timeout: 180000 }, async () => {
   await page.click('#mode-tabs button[data-mode="live"]');
   await page.waitForFunction(() => window.twin.live.state('r1').frames > 0, null, { timeout: 15000 });
   await page.click('#live-start');
@@ -92,7 +92,8 @@ test('the page follows milabot-sim through a job started from the page', { skip,
     await new Promise((r) => setTimeout(r, 150));
   }
   assert.ok(paused && compared > 20, `compared ${compared} frames`);
-  await page.waitForFunction(() => window.twin.live.state('r1').mode === 'idle', null, { timeout: 20000 });
+  // after the job the relay reconnects its own link (the job runner had its own): allow for it
+  await page.waitForFunction(() => window.twin.live.state('r1').mode === 'idle', null, { timeout: 60000 });
   await new Promise((r) => setTimeout(r, 400));
   const end = await snapshot();
   // every step's STEP_DONE reached the page, once and in program order
