@@ -2,7 +2,7 @@
 #   make demo   set up this machine, build, and run the main job on the built-in default
 #   make test   set up this machine, build, and run every test (CTest, pytest, ruff, the
 #               embedded compile check, the browser tests)
-.PHONY: all setup build demo test test-native test-python test-browser lint embedded-check bench clean
+.PHONY: all setup build demo test test-native test-python test-browser lint embedded-check bench fuzz clean
 
 BUILD_DIR ?= build
 VENV := .venv
@@ -34,10 +34,10 @@ lint:
 	@$(VENV)/bin/ruff check host
 	@$(VENV)/bin/ruff format --check host
 
-# The twin's browser tests (headless Debian Chromium through playwright-core), once the twin exists.
+# The twin's browser tests (headless Debian Chromium through playwright-core); the live test runs
+# the milabot-sim of this build.
 test-browser:
-	@if [ -f host/twin/package.json ]; then MILABOT_PYTHON=$(abspath $(PY)) npm test --prefix host/twin; \
-	else echo "test-browser: no twin yet (host/twin/package.json)"; fi
+	@MILABOT_BUILD_DIR=$(abspath $(BUILD_DIR)) MILABOT_PYTHON=$(abspath $(PY)) npm test --prefix host/twin
 
 embedded-check: setup
 	@$(PY) tools/embedded_check.py
@@ -47,7 +47,6 @@ bench: build
 	@set -e; for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b; done
 
 # libFuzzer + ASan/UBSan run of the bus frame decoders (FUZZ_SECONDS, default 30; tools/fuzz_bus.sh).
-.PHONY: fuzz
 fuzz:
 	@bash tools/fuzz_bus.sh $(FUZZ_SECONDS)
 

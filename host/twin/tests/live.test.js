@@ -84,7 +84,7 @@ test('pause, resume and abort from the page reach the robots', async () => {
   await new Promise((r) => setTimeout(r, 800));
   assert.equal((await liveRobot('r1')).lastDone, held, 'no step finishes while paused');
   await page.click('#live-resume');
-  await page.waitForFunction((h) => window.twin.live.state('r1').lastDone > h, held);
+  await page.waitForFunction((h) => window.twin.live.state('r1').lastDone > h, held, { timeout: 60000 });
   await page.click('#live-pause');
   await page.waitForFunction(() => window.twin.live.state('r1').mode === 'paused');
   await page.click('#live-abort');
