@@ -111,6 +111,28 @@ TEST(Bus, StateBlockReadsThePresentState) {
   EXPECT_EQ(b.slave.registers().get_u16(reg::kJointVelocityLimit), 600);
 }
 
+// The table's reset values document the defaults a user reads in docs/bus.md and the host's copy:
+// for the parameter registers (limits, gains, bounds) they must be what a fresh module publishes.
+TEST(Bus, ParameterResetValuesInTheTableAreTheCoreDefaults) {
+  hil::RamStorage flash;
+  BusRig b(flash);
+  b.boot();
+  const bus::RegisterFile& rf = b.slave.registers();
+  int checked = 0;
+  for (const bus::RegisterInfo& info : bus::kJointRegisters) {
+    if (info.addr < reg::kJointVelocityLimit || info.addr > reg::kJointSlipBound) continue;
+    int32_t published = 0;
+    switch (info.type) {
+      case bus::RegType::kU16: published = rf.get_u16(info.addr); break;
+      case bus::RegType::kI32: published = rf.get_i32(info.addr); break;
+      default: FAIL() << "unexpected type at 0x" << std::hex << int{info.addr};
+    }
+    EXPECT_EQ(published, info.reset) << "register 0x" << std::hex << int{info.addr};
+    ++checked;
+  }
+  EXPECT_EQ(checked, 11);
+}
+
 TEST(Bus, ModeAndTargetMoveTheJoint) {
   hil::RamStorage flash;
   BusRig b(flash);
