@@ -34,19 +34,12 @@ def overhang() -> Structure:
 
 
 def bridge() -> Structure:
-    """Two low legs (x 0-2 and x 6-8) and a seat of two overhangs closing between them (blocks 5
-    and 6): the seat holds only once both are in."""
-    return structure_from_blocks(
-        (8, 4, 3),
-        [
-            ("2x4", (0, 0, 0), 0),
-            ("2x4", (6, 0, 0), 0),
-            ("4x2x2", (0, 0, 1), 0),
-            ("4x2x2", (6, 0, 1), 0),
-            ("4x2x2", (2, 0, 1), 0),
-            ("4x2x2", (4, 0, 1), 0),
-        ],
-    )
+    """Two low legs (x 0-2 and x 10-12) and a seat of 2x2 plates across them: the plates next to
+    the legs' own (blocks 4 and 7) are cantilevers one block out and hold alone; the middle two
+    (blocks 5 and 6) are two out and hold only once both are in (a together-group)."""
+    specs = [("2x2", (0, 0, 0), 0), ("2x2", (10, 0, 0), 0)]
+    specs += [("2x2", (x, 0, 1), 0) for x in (0, 2, 4, 6, 8, 10)]
+    return structure_from_blocks((12, 2, 2), specs)
 
 
 def bench() -> Structure:

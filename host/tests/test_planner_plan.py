@@ -75,9 +75,59 @@ def test_bridge_goes_in_together():
     i4 = kinds.index(("place", 6))
     between = {k for k, _ in kinds[min(i3, i4) + 1 : max(i3, i4)]}
     assert "move" not in between and "pick" not in between
-    # one block a trip cannot close the seat: reported, not planned
+    # the cantilevers beside the legs' plates (4 and 7) are placed before the pair hanging between
+    placed = [b for _, b in kinds if b]
+    assert placed.index(4) < placed.index(5) and placed.index(7) < placed.index(5)
+    # one block a trip cannot close the seat: both blocks of the pair reported, not planned
     res = make_plan(bridge(), robots=1, carry=1)
-    assert any("together" in i["reason"] for i in res.infeasible)
+    bad = {i["block"]: i["reason"] for i in res.infeasible}
+    assert set(bad) == {5, 6} and "together" in bad[5] and "together" in bad[6]
+    rep = simulate(res.plan, MODEL)
+    assert [v.line() for v in rep.violations] == []
+
+
+def test_simulate_catches_an_incomplete_together_group():
+    res = make_plan(bridge(), robots=1, carry=2)
+    prog = res.plan.programs[0]
+    steps = list(prog.steps)
+    i = next(k for k, s in enumerate(steps) if s.HasField("place") and s.place.block_id == 6)
+    # drop the second placement of the pair (release, place, stomp, grip) and its pick
+    del prog.steps[i - 1 : i + 3]
+    rep = simulate(res.plan, MODEL)
+    assert any("together-group" in v.message and "never completed" in v.message for v in rep.violations)
+
+
+def test_the_demo_bench_with_two_robots_is_whole():
+    """milabot.shapes.bench() (the structure `milabot demo` builds): each robot climbs its own
+    stair against a leg, builds that leg's second tier and its half of the seat, and the two
+    seat cantilevers meet in the middle."""
+    from milabot import shapes
+    from milabot.blocking import block_structure
+    from milabot.voxel import voxelize
+
+    grid, _ = voxelize(shapes.bench(), pitch_mm=65.0)
+    res = checked(block_structure(grid, pattern="hierarchical"), robots=2, carry=2)
+    assert res.infeasible == [] and res.metrics["placements"] == 12
+    placer = {}
+    for s in res.plan.schedule:
+        if s.block_id:
+            placer.setdefault(s.block_id, s.robot)
+    blocks = {b.id: b for b in res.plan.structure.blocks if b.role == 0}
+    xs = {r: [blocks[b].origin.x for b in placer if b in blocks and placer[b] == r] for r in ("r1", "r2")}
+    assert xs["r1"] and xs["r2"]
+    # one robot per end: r1 builds the -x half, r2 the +x half, and they meet mid-seat
+    mid = min(blocks[b].origin.x for b in blocks) + 6
+    assert max(xs["r1"]) < mid <= min(xs["r2"])
+
+
+def test_reach_checks_the_hover_point_too():
+    m = MODEL
+    assert m.hover_lift == 0.5 and m.pick_height == 1.5
+    # 4 pitches level is within reach, but the master comes down onto it from half a pitch above
+    assert m.in_reach(4.0, 0.0, 0.0) and not m.drop_in_reach(4.0, 0.0, 0.0)
+    assert m.drop_in_reach(3.0, 0.0, 2.0)
+    # the pick point is 1.5 pitches over the feed floor, its hover 2.0
+    assert m.pick_in_reach(3.0, 0.0, 0.0) and not m.pick_in_reach(3.6, 0.0, 0.0)
 
 
 def test_two_robots_meet_in_the_middle_of_a_bench():

@@ -19,11 +19,8 @@ def deps(a: Analysis, bid: int) -> set[int]:
     if out or a.blocks[bid].origin[2] == 0:
         return out
     g = a.groups.get(bid)
-    if g is not None:  # a bridge holds on every anchor it touches
-        members = set(a.group_members[g])
-        return {
-            n for m in members for n in a.lateral.get(m, ()) if n not in members and a.depth.get(n, 1) == 0
-        }
+    if g is not None:  # a bridge holds on every block it hangs between
+        return set(a.group_border[g])
     anchors = sorted(n for n in a.lateral.get(bid, ()) if a.depth.get(n, 1) == 0)
     return set(anchors[:1])
 

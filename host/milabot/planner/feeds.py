@@ -1,10 +1,11 @@
 """Feeds on the floor and the partition of blocks among them (the paper's rule).
 
 Each robot has its own feed by default: feeds sit outside the structure, on its four sides in
-turn (-y, +y, -x, +x), several per side when there are more than four robots, each beside the
-lane its stair will take. Blocks go to the nearest feed by Manhattan distance (block centre to
-feed cell); ties alternate between the tied feeds. In shared-feed mode several robots draw from
-one feed and its blocks are split among them into contiguous sectors around the feed.
+turn (-y, +y, -x, +x; -x, +x first when the footprint is longer along x), several per side
+when there are more than four robots, each beside the lane its stair will take. Blocks go to
+the nearest feed by Manhattan distance (block centre to feed cell); ties alternate between the
+tied feeds. In shared-feed mode several robots draw from one feed and its blocks are split among
+them into contiguous sectors around the feed.
 """
 
 from __future__ import annotations
@@ -30,12 +31,21 @@ class Feed:
     robots: list[str] = field(default_factory=list)
 
 
+def side_order(nx: int, ny: int) -> tuple[int, ...]:
+    """Indices into SIDES in the order default feeds take them: the two short faces first on a
+    footprint longer along x (a bench: one robot per end, its stair lane against the leg there;
+    a lane on a long face could sit in the gap between legs, out of reach of both), else
+    -y, +y, -x, +x."""
+    return (2, 3, 0, 1) if nx > ny else (0, 1, 2, 3)
+
+
 def default_feeds(count: int, nx: int, ny: int, gap: int = 1) -> list[Feed]:
     """`count` feeds around an nx by ny footprint, `gap` cells off the face."""
     per_side = math.ceil(count / 4)
     feeds = []
+    order = side_order(nx, ny)
     for r in range(count):
-        side = r % 4
+        side = order[r % 4]
         slot = r // 4
         axis, sign = SIDES[side]
         length = nx if axis == 1 else ny  # the face runs along the other axis

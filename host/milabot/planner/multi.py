@@ -206,7 +206,7 @@ class Scheduler:
         def b_ok(v: Vec) -> bool:
             got = cache.get(v)
             if got is None:
-                got = m.in_reach(cx - v[0], cy - v[1], top - v[2]) and not any(
+                got = m.drop_in_reach(cx - v[0], cy - v[1], top - v[2]) and not any(
                     c in cellset for c in body_cells(v, v, clr)
                 )
                 cache[v] = got
@@ -234,6 +234,28 @@ class Scheduler:
 
         self._feet_goal = feet_goal
         return is_goal, (cx, cy, float(top)), radius
+
+    def _group_goal(self, members: list[int]):
+        """is_goal for a together-group: one stance from which every member can be placed (each
+        within reach of foot B, no foot or body in any of them); feet goals intersected."""
+        goals, feet = [], []
+        for bid in members:
+            goals.append(self._goal_for_block(bid))
+            feet.append(self._feet_goal)
+        tests = [gl[0] for gl in goals]
+
+        def is_goal(p: Pose) -> bool:
+            return all(test(p) for test in tests)
+
+        def feet_goal():
+            sets = [f()[1] for f in feet]
+            return None, set.intersection(*sets)
+
+        self._feet_goal = feet_goal
+        xs = [gl[1] for gl in goals]
+        target = tuple(sum(v[i] for v in xs) / len(xs) for i in range(3))
+        spread = max(sum(abs(v[i] - target[i]) for i in range(3)) for v in xs)
+        return is_goal, target, goals[0][2] + spread
 
     def _search(self, r: RobotRun, start: Pose, is_goal, target, radius, seeds=None, feet_goal=None):
         blocked = self._blocked_for(r.index)
@@ -285,6 +307,17 @@ class Scheduler:
                 add("move", m.duration_s(key), nxt, foot=mv.swing, move=mv.kind, target=mv.target)
                 add("grip", m.duration_s("grip"), nxt, foot=mv.swing)
 
+        def place(k: int, bid: int):
+            nonlocal out_trail
+            add("release", m.duration_s("release"), pose, stable=True, foot=FOOT_A)
+            add("place", m.duration_s("place"), pose, carrier=k, block=bid)
+            add("stomp", m.duration_s("stomp"), pose, foot=FOOT_A)
+            add("grip", m.duration_s("grip"), pose, foot=FOOT_A)
+            self.world.solidify(self.a.cells[bid])
+            placed.append(bid)
+            if k == 1:
+                out_trail = list(trail)
+
         def fail(bid: int, reason: str, bound: bool = False):
             for p in placed:
                 self.world.remove(self.a.cells[p])
@@ -295,8 +328,21 @@ class Scheduler:
         for k, bid in enumerate(blocks, start=1):
             add("pick", m.duration_s("pick"), pose, carrier=k, block=bid)
         add("grip", m.duration_s("grip"), pose, foot=FOOT_A)
+        group_done: set[int] = set()
         for k, bid in enumerate(blocks, start=1):
-            is_goal, target, radius = self._goal_for_block(bid)
+            g = self.a.groups.get(bid)
+            if g is not None and g in group_done:
+                # a together-group goes in from one stance: no move between its placements
+                is_goal, _t, _r = self._goal_for_block(bid)
+                if not is_goal(pose):
+                    return fail(bid, "together-group cannot be placed from one stance (no move between)")
+                place(k, bid)
+                continue
+            if g is not None:
+                group_done.add(g)
+                is_goal, target, radius = self._group_goal([m for m in blocks if self.a.groups.get(m) == g])
+            else:
+                is_goal, target, radius = self._goal_for_block(bid)
             seeds, seed_at = None, {}
             if k == 1 and r.last_out:
                 # the last trip's way out, as far as it is still valid, as extra starts
@@ -342,14 +388,7 @@ class Scheduler:
                 why = "no stance within reach of it" if not res.bound_hit else "search bound hit"
                 return fail(bid, f"unreachable: {why} ({res.expanded} states expanded)", res.bound_hit)
             walk(res.path)
-            add("release", m.duration_s("release"), pose, stable=True, foot=FOOT_A)
-            add("place", m.duration_s("place"), pose, carrier=k, block=bid)
-            add("stomp", m.duration_s("stomp"), pose, foot=FOOT_A)
-            add("grip", m.duration_s("grip"), pose, foot=FOOT_A)
-            self.world.solidify(self.a.cells[bid])
-            placed.append(bid)
-            if k == 1:
-                out_trail = list(trail)
+            place(k, bid)
         if go_home and pose != r.home:
             # Back along the way out: A* to the nearest pose of this trip's trail that is still a
             # valid stance (with every pose before it), then the trail reversed.
@@ -659,6 +698,10 @@ class Scheduler:
 
     def mark_infeasible(self, bid: int, reason: str) -> None:
         self.infeasible[bid] = reason
+        g = self.a.groups.get(bid)
+        for other in self.a.group_members.get(g, ()) if g is not None else ():
+            if other != bid and other not in self.infeasible:
+                self.infeasible[other] = f"goes in together with block {bid}, which cannot be built"
         changed = True
         while changed:
             changed = False

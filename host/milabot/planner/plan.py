@@ -45,7 +45,7 @@ def _home_pose(world: World, model: RobotModel, feed: tuple[int, int], avoid: se
     for x in range(fx - 4, fx + 6):
         for y in range(fy - 4, fy + 6):
             v = (x, y, 0)
-            if not model.in_reach(fx + 0.5 - x, fy + 0.5 - y, 2.0) or not world.can_stand(v):
+            if not model.pick_in_reach(fx + 0.5 - x, fy + 0.5 - y, 0.0) or not world.can_stand(v):
                 continue
             for dx, dy in ((1, 0), (0, 1), (-1, 0), (0, -1)):
                 for d in model.spacings(0):

@@ -46,6 +46,8 @@ class RobotModel:
     foot_footprint: int
     foot_clearance: int
     max_climb: int
+    hover_lift: float  # voxels: the master's hover above a drop point (and above the higher patch)
+    pick_height: float  # voxels: the sole's height over the feed floor when it takes a block
     carriers: int
     timing_ms: dict[str, int]
     masses_g: dict[str, float]
@@ -80,6 +82,19 @@ class RobotModel:
         """Whether a point (dx, dy, dz) pitches from the anchored ankle is within the arm's reach."""
         dist = math.sqrt(dx * dx + dy * dy + dz * dz)
         return self.reach_min - 1e-9 <= dist <= self.reach_max + 1e-9
+
+    def drop_in_reach(self, dx: float, dy: float, dz: float) -> bool:
+        """Whether leg A can serve a point (dx, dy, dz) pitches from the anchored foot B's sole (a
+        block's top centre, or the pick point over the feed): the master swings the sole over it
+        at `hover_lift` above and comes down onto it, so both the hover point and the point itself
+        must be within reach (the ankle heights cancel: both soles are flat)."""
+        return self.in_reach(dx, dy, dz) and self.in_reach(dx, dy, dz + self.hover_lift)
+
+    def pick_in_reach(self, dx: float, dy: float, dz_floor: float) -> bool:
+        """Whether a feed cell whose centre is (dx, dy) from foot B, with its floor dz_floor below
+        foot B's level (-z of foot B), can be picked from: the sole goes over the cell's centre at
+        `pick_height` above the floor."""
+        return self.drop_in_reach(dx, dy, dz_floor + self.pick_height)
 
     def duration_s(self, key: str) -> float:
         return self.timing_ms[key] / 1000.0
@@ -116,6 +131,8 @@ def parse_robot_model(data: dict, path: str = "") -> RobotModel:
             foot_footprint=max(int(v) for v in _get(geo, "foot_footprint_voxels", "geometry.")),
             foot_clearance=int(_get(geo, "foot_clearance_voxels", "geometry.")),
             max_climb=int(_get(geo, "max_climb_voxels", "geometry.")),
+            hover_lift=float(_get(geo, "hover_lift_voxels", "geometry.")),
+            pick_height=float(_get(geo, "pick_height_voxels", "geometry.")),
             carriers=len(_get(data, "carriers", "")),
             timing_ms={k: int(timing[k]) for k in TIMING_KEYS},
             masses_g={k: float(v) for k, v in _get(data, "masses_g", "").items()},

@@ -1,9 +1,10 @@
 """Build order and the checks that make a structure buildable at all.
 
 `analyse(structure)` works out, from geometry alone (not from the file's rests_on), what every
-block rests on, which blocks are overhangs (nothing below, held by a neighbour beside them),
-which overhangs must go in together (a chain of overhangs that only holds once complete), and
-which blocks can never be supported (floating parts). `order(...)` gives each robot its blocks
+block rests on, which blocks are overhangs (nothing below, held by a neighbour beside them: one
+block out holds as a cantilever), which overhangs must go in together (a run of deeper ones
+bridging between holding blocks, which only holds once complete), and which blocks can never be
+supported (floating parts). `order(...)` gives each robot its blocks
 layer by layer from the floor up, and within a layer outward from its feed: supported blocks
 first, then overhangs by their distance (in blocks) from a supported neighbour.
 """
@@ -27,6 +28,7 @@ class Analysis:
     depth: dict[int, int]  # 0: rests on something (or the floor); n: n overhangs from support
     groups: dict[int, int] = field(default_factory=dict)  # block -> together-group id
     group_members: dict[int, list[int]] = field(default_factory=dict)
+    group_border: dict[int, set[int]] = field(default_factory=dict)  # what a group hangs between
     infeasible: dict[int, str] = field(default_factory=dict)
     owner: np.ndarray | None = None
 
@@ -105,33 +107,43 @@ def _supports(a: Analysis) -> None:
                 a.infeasible[i] = f"rests only on blocks that cannot be built ({sorted(below)[0]})"
             else:
                 a.infeasible[i] = "floating: nothing below it and no supported block beside it"
-    # A lateral chain of overhangs anchored at both ends (a bridge, like a bench seat closing
-    # between two legs) holds only once closed: it goes in as one together-group. A chain
-    # anchored at one end holds one block out (a cantilever); deeper blocks are infeasible.
+    # An overhang one block out from a supported block (depth 1) is a cantilever: it holds alone.
+    # Deeper overhangs hold only as part of a bridge: a run of deep blocks (depth >= 2) whose
+    # chain touches two or more holding blocks (depth 0 or 1) around it holds once the whole run
+    # is in, so the run goes in as one together-group, after the blocks it hangs between (the
+    # group's `border`). A bench seat of two cantilevers meeting in the middle needs no group; a
+    # seat of four between two legs (depths 1, 2, 2, 1) has its middle pair as one. Deep blocks
+    # with fewer than two holding neighbours are infeasible.
     seen: set[int] = set()
     gid = 0
     for i in ids:
-        if i in seen or a.depth.get(i, 0) == 0:
+        if i in seen or a.depth.get(i, 0) < 2:
             continue
-        comp = []
+        z = a.blocks[i].origin[2]
+        run = []
         queue = deque([i])
         seen.add(i)
         while queue:
             j = queue.popleft()
-            comp.append(j)
+            run.append(j)
             for n in a.lateral[j]:
-                if n not in seen and a.depth.get(n, 0) > 0 and a.blocks[n].origin[2] == a.blocks[i].origin[2]:
+                if n not in seen and a.depth.get(n, 0) >= 2 and a.blocks[n].origin[2] == z:
                     seen.add(n)
                     queue.append(n)
-        anchors = [j for j in comp if any(a.depth.get(n, -1) == 0 for n in a.lateral[j])]
-        deep = [j for j in comp if a.depth[j] > 1]
-        if len(comp) >= 2 and len(anchors) >= 2:
+        border = {
+            n
+            for j in run
+            for n in a.lateral[j]
+            if n not in run and a.depth.get(n, -1) in (0, 1) and a.blocks[n].origin[2] == z
+        }
+        if len(border) >= 2:
             gid += 1
-            a.group_members[gid] = sorted(comp)
-            for j in comp:
+            a.group_members[gid] = sorted(run)
+            a.group_border[gid] = border
+            for j in run:
                 a.groups[j] = gid
-        elif deep:
-            for j in deep:
+        else:
+            for j in run:
                 a.infeasible[j] = (
                     f"overhang {a.depth[j]} blocks out from any support (at most 1, or a bridge)"
                 )
@@ -144,7 +156,8 @@ def supported_now(a: Analysis, bid: int, placed: set[int]) -> bool:
         return True
     g = a.groups.get(bid)
     if g is not None:
-        return all(m in placed or m == bid for m in a.group_members[g])
+        members = all(m in placed or m == bid for m in a.group_members[g])
+        return members and all(n in placed for n in a.group_border[g])
     return any(n in placed and a.depth.get(n, 1) == 0 for n in a.lateral.get(bid, ()))
 
 
@@ -156,7 +169,7 @@ def order(a: Analysis, block_ids: list[int], feed: tuple[int, int]) -> list[int]
         c = a.cells[i]
         dist = int(np.min(np.abs(c[:, 0] - feed[0]) + np.abs(c[:, 1] - feed[1])))
         g = a.groups.get(i)
-        depth = 1 if g is not None else a.depth.get(i, 0)
+        depth = min(a.depth[m] for m in a.group_members[g]) if g is not None else a.depth.get(i, 0)
         return (a.blocks[i].origin[2], depth, g or 0, dist, i)
 
     return sorted(block_ids, key=key)

@@ -203,7 +203,7 @@ def simulate(plan, model: RobotModel) -> SimReport:
             bid = st.pick.block_id
             fc = feed_cell.get(feed_of.get(r.id, ""), _v(st.pick.feed))
             fb = r.feet[steps.FOOT_B]
-            if not model.in_reach(fc[0] + 0.5 - fb[0], fc[1] + 0.5 - fb[1], 2 - fb[2]):
+            if not model.pick_in_reach(fc[0] + 0.5 - fb[0], fc[1] + 0.5 - fb[1], -fb[2]):
                 out.append(Violation(r.id, sid, fc, "feed is out of the arm's reach from foot B"))
             if bid in picked:
                 out.append(Violation(r.id, sid, None, f"block {bid} picked twice"))
@@ -244,7 +244,7 @@ def simulate(plan, model: RobotModel) -> SimReport:
                     out.append(Violation(r.id, sid, origin, f"block {bid} placed twice"))
                 ex, ey, ez = b.extent
                 fb = r.feet[steps.FOOT_B]
-                if not model.in_reach(
+                if not model.drop_in_reach(
                     origin[0] + ex / 2 - fb[0], origin[1] + ey / 2 - fb[1], origin[2] + ez - fb[2]
                 ):
                     out.append(
@@ -269,6 +269,17 @@ def simulate(plan, model: RobotModel) -> SimReport:
                     if g is None:
                         out.append(Violation(r.id, sid, origin, f"block {bid} is not supported when placed"))
                 if g is not None:
+                    short = sorted(n for n in a.group_border[g] if n not in placed_set)
+                    if short:
+                        out.append(
+                            Violation(
+                                r.id,
+                                sid,
+                                origin,
+                                f"block {bid} of together-group {g} placed before block {short[0]} "
+                                "it hangs from",
+                            )
+                        )
                     done = all(m in placed_set or m == bid for m in a.group_members[g])
                     if r.pending_group is None and not done:
                         r.pending_group = (g, sid)
@@ -303,6 +314,18 @@ def simulate(plan, model: RobotModel) -> SimReport:
         else:
             intervals.append((t1, INF, k, sid, body_cells(*pose_after, clr)))
     for r in robots:
+        if r.pending_group is not None:
+            g, sid0 = r.pending_group
+            missing = [m for m in a.group_members[g] if m not in placed_set]
+            out.append(
+                Violation(
+                    r.id,
+                    sid0,
+                    None,
+                    f"together-group {g} is never completed (block {missing[0]} is not placed): "
+                    "its blocks hold only once all are in",
+                )
+            )
         if r.i < len(r.steps):
             tok = r.waiting
             out.append(
