@@ -1,6 +1,8 @@
 """A fake robot master for the host tests: the host protocol of docs/host-protocol.md on
 127.0.0.1, with the firmware's job semantics (window, chunk order, hold after a lost connection,
-resume), steps that take `step_s` each, and hooks to drop the connection mid-job."""
+resume, abort), steps that take `step_s` each, and hooks to drop the connection mid-job.
+`finish_delay_s` is the firmware's gap between the last STEP_DONE and dropping the finished job
+(its next interpreter tick): a host that hangs up inside it leaves the robot holding the job."""
 
 from __future__ import annotations
 
@@ -17,10 +19,13 @@ WINDOW = 64
 
 
 class FakeRobot:
-    def __init__(self, key: bytes, robot_id: str = "r1", step_s: float = 0.005):
+    def __init__(self, key: bytes, robot_id: str = "r1", step_s: float = 0.005, finish_delay_s: float = 0.0):
         self.key = key
         self.robot_id = robot_id
         self.step_s = step_s
+        self.finish_delay_s = finish_delay_s
+        self.commands: list[int] = []
+        self.abort_requested = False
         self.mode = pb.ROBOT_IDLE
         self.job_id = 0
         self.job_active = False
@@ -140,7 +145,14 @@ class FakeRobot:
                         await self._send(status=self._status(env.seq))
                 elif kind == "command":
                     c = env.command
-                    if c.kind == pb.COMMAND_RESUME:
+                    self.commands.append(c.kind)
+                    if c.kind == pb.COMMAND_ABORT:
+                        if not self.job_active or self.mode == pb.ROBOT_FAULT:
+                            await self._error(pb.ERROR_BAD_STATE, env.seq, "no job to abort")
+                            continue
+                        self.abort_requested = True
+                        self._wake.set()
+                    elif c.kind == pb.COMMAND_RESUME:
                         if self.mode not in (pb.ROBOT_HOLDING, pb.ROBOT_PAUSED):
                             await self._error(pb.ERROR_BAD_STATE, env.seq, "not holding")
                             continue
@@ -224,14 +236,27 @@ class FakeRobot:
                     await asyncio.sleep(self.step_s)  # the motion always finishes
                     if step.WhichOneof("action") == "wait_sync":
                         await self._event(pb.STEP_WAITING_SYNC, step.id)
-                        while step.wait_sync.token not in self.released:
+                        while step.wait_sync.token not in self.released and not self.abort_requested:
                             self._wake.clear()
                             await self._wake.wait()
+                        if self.abort_requested:  # the firmware fails an aborted WaitSync
+                            self.abort_requested = False
+                            await self._event(pb.STEP_FAILED, step.id, pb.FAIL_ABORTED)
+                            self.mode, self.running = pb.ROBOT_FAULT, None
+                            continue
                     self.executed.append(step.id)
                     self.last_done, self.running = step.id, None
                     await self._event(pb.STEP_DONE, step.id)
+                    if self.abort_requested:  # an abort takes effect once the step is done
+                        self.abort_requested = False
+                        self.job_active, self.mode = False, pb.ROBOT_IDLE
+                        self.queue.clear()
                     continue
                 if self.last_chunk:
+                    if self.finish_delay_s > 0:
+                        await asyncio.sleep(self.finish_delay_s)
+                        if self.hold_requested:
+                            continue  # hung up before the job was dropped: hold it
                     self.job_active, self.mode = False, pb.ROBOT_IDLE
                     continue
             self._wake.clear()

@@ -132,19 +132,77 @@ class RobotLink:
                 await handle(env)
 
 
+class SyncAbandoned(MilabotError):
+    """A WaitSync this runner's robot waits on (or will reach) can never be released."""
+
+    def __init__(self, robot: str, token: int, why: str):
+        self.token = token
+        self.why = why
+        super().__init__(
+            f"robot {robot}: sync {token} will never be released: {why}; its job was aborted "
+            "(the robot holds with both feet closed)"
+        )
+
+
 class SyncBoard:
-    """Wait-for-sync rendezvous across robots: a token is released once `parties` robots wait."""
+    """Wait-for-sync rendezvous across robots: a token is released once `parties` robots wait.
+
+    Every `JobRunner` on the board joins it. When a runner stops for good (a failed step, a lost
+    robot, an abort, a cancelled task) every token it has not passed is broken: the runners
+    waiting on it, and any that reach it later, are released with `SyncAbandoned` naming the token
+    and the robot that failed. A token more robots must reach than hold it in their programs is
+    broken when the first one arrives. A robot that waits again at a released token (it re-runs a
+    WaitSync after a lost connection) is released at once.
+    """
 
     def __init__(self):
         self.waiting: dict[int, dict[str, JobRunner]] = {}
+        self.members: dict[str, JobRunner] = {}
+        self.broken: dict[int, str] = {}  # token -> why it can never be released
+        self.released_tokens: set[int] = set()
 
-    async def arrive(self, token: int, parties: int, runner: JobRunner) -> None:
+    def join(self, runner: JobRunner) -> None:
+        self.members[runner.name] = runner
+
+    async def arrive(self, token: int, parties: int, runner: JobRunner) -> bool:
+        """Runner's robot waits at `token`; True when this arrival released the token."""
+        if token not in self.broken:
+            holders = sorted(name for name, r in self.members.items() if token in r.sync_tokens)
+            if len(holders) < parties:
+                self.broken[token] = (
+                    f"it needs {parties} robots but only {len(holders)} on this run reach it "
+                    f"({', '.join(holders)})"
+                )
+        if token in self.broken:
+            runner.abandon(token, self.broken[token])
+            return False
+        if token in self.released_tokens:  # waits again (after a lost connection it re-runs the step)
+            await runner.link.send(command=pb.Command(kind=pb.COMMAND_SYNC_RELEASE, argument=token))
+            return False
         group = self.waiting.setdefault(token, {})
         group[runner.name] = runner
-        if len(group) >= parties:
-            for r in list(group.values()):
+        if len(group) < parties:
+            return False
+        del self.waiting[token]
+        self.released_tokens.add(token)
+        for r in group.values():
+            if r is runner:
+                continue
+            # a partner whose link is down waits again after its reconnect: released above
+            with contextlib.suppress(*LINK_ERRORS):
                 await r.link.send(command=pb.Command(kind=pb.COMMAND_SYNC_RELEASE, argument=token))
-            del self.waiting[token]
+        await runner.link.send(command=pb.Command(kind=pb.COMMAND_SYNC_RELEASE, argument=token))
+        return True
+
+    def fail(self, runner: JobRunner, why: str) -> None:
+        """Runner stopped for good: the tokens it has not passed can never be released."""
+        for token in runner.pending_syncs():
+            if token in self.broken:
+                continue
+            self.broken[token] = f"robot {runner.name} stopped: {why}"
+            for r in self.waiting.pop(token, {}).values():
+                if r is not runner:
+                    r.abandon(token, self.broken[token])
 
 
 @dataclass
@@ -192,6 +250,10 @@ class JobRunner:
         self.started_job = False
         self.progress = Progress(robot=self.name, total=len(self.steps))
         self.last_telemetry_log = 0.0
+        self.sync_tokens = {s.wait_sync.token for s in self.steps if s.WhichOneof("action") == "wait_sync"}
+        self._abandoned: SyncAbandoned | None = None
+        self._abandon_event = asyncio.Event()
+        self.sync.join(self)
 
     @property
     def finished(self) -> bool:
@@ -200,18 +262,49 @@ class JobRunner:
     def _done_count(self) -> int:
         return self.index[self.last_done] + 1 if self.last_done in self.index else 0
 
+    def pending_syncs(self) -> list[int]:
+        """The WaitSync tokens of the steps this robot has not finished."""
+        rest = self.steps[self._done_count() :]
+        return [s.wait_sync.token for s in rest if s.WhichOneof("action") == "wait_sync"]
+
+    def abandon(self, token: int, why: str) -> None:
+        """The sync board gave up on `token`: stop waiting, abort the job, fail with `why`."""
+        if self._abandoned is None:
+            self._abandoned = SyncAbandoned(self.name, token, why)
+            self._abandon_event.set()
+
     async def run(self) -> Progress:
+        """Runs the job to its end; raises MilabotError when it cannot. However the run ends
+        (done, failed, cancelled) the connection is closed, and a run that did not finish breaks
+        the syncs it has not passed, so no partner waits on it forever."""
+        try:
+            return await self._run()
+        except BaseException as error:
+            why = "its run was cancelled" if isinstance(error, asyncio.CancelledError) else str(error)
+            why = why.removeprefix(f"robot {self.name}: ")
+            self.sync.fail(self, why)
+            raise
+        finally:
+            await self.link.close()
+
+    async def _run(self) -> Progress:
         failures = 0
         while True:
             try:
+                if self._abandoned is not None:
+                    raise self._abandoned
                 await self.link.connect()
                 self.log({"event": "connected", "robot": self.name, "status": _brief(self.link.status)})
                 await self._begin()
                 while not self.finished:
-                    env = await self.link.recv(self.step_timeout_s)
-                    await self._handle(env)
+                    await self._handle(await self._recv())
+                await self._job_over()
                 await self.link.close()
                 return self.progress
+            except SyncAbandoned as abandoned:
+                self.log({"event": "sync_abandoned", "robot": self.name, "token": abandoned.token})
+                await self._abort_job()
+                raise
             except LINK_ERRORS as error:
                 await self.link.close()
                 failures += 1
@@ -222,7 +315,64 @@ class JobRunner:
                         f"robot {self.name}: connection lost {failures} times, giving up at step "
                         f"{self.last_done} (the robot holds; rerun to resume)"
                     ) from None
-                await asyncio.sleep(self.reconnect_delay_s)
+                with contextlib.suppress(TimeoutError):
+                    await asyncio.wait_for(self._abandon_event.wait(), self.reconnect_delay_s)
+
+    async def _recv(self):
+        """The robot's next message, unless the sync board gives up on this runner first."""
+        if self._abandoned is not None:
+            raise self._abandoned
+        recv = asyncio.ensure_future(self.link.recv(self.step_timeout_s))
+        wake = asyncio.ensure_future(self._abandon_event.wait())
+        try:
+            await asyncio.wait((recv, wake), return_when=asyncio.FIRST_COMPLETED)
+        finally:
+            for task in (recv, wake):
+                if not task.done():
+                    task.cancel()
+            await asyncio.wait((recv, wake))  # a cancelled recv unwinds before the link is reused
+        if not recv.cancelled():
+            return recv.result()
+        raise self._abandoned
+
+    async def _abort_job(self) -> None:
+        """ABORT to a robot whose sync can never be released (best effort: it holds anyway)."""
+        try:
+            if self.link.ws is None:
+                await self.link.connect()
+            status = await self.link.request(self._handle_quietly, command=pb.Command(kind=pb.COMMAND_ABORT))
+            self.log({"event": "aborted", "robot": self.name, "status": _brief(status)})
+        except (*LINK_ERRORS, MilabotError) as error:
+            self.log({"event": "abort_failed", "robot": self.name, "error": str(error) or repr(error)})
+
+    async def _handle_quietly(self, env) -> None:
+        with contextlib.suppress(MilabotError):
+            await self._handle(env)
+
+    async def _job_over(self) -> None:
+        """After the last STEP_DONE, stay until the robot reports the job over (IDLE, or a Status
+        with no job active), at most `link.timeout_s`. The robot drops a finished job on its next
+        interpreter tick; a host that hangs up before that tick makes it hold the finished job
+        (HOLDING, job active, nothing queued) until someone resumes it."""
+        if not self.steps:
+            return
+        deadline = time.monotonic() + self.link.timeout_s
+        while True:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                self.log({"event": "job_not_over", "robot": self.name, "mode": self.progress.mode})
+                return
+            try:
+                env = await self.link.recv(left)
+            except TimeoutError:
+                continue
+            await self._handle(env)
+            kind = env.WhichOneof("body")
+            if kind == "telemetry" and env.telemetry.job_id == self.job_id:
+                if env.telemetry.mode in (pb.ROBOT_IDLE, pb.ROBOT_FAULT):
+                    return
+            elif kind == "status" and (not env.status.job_active or env.status.job_id != self.job_id):
+                return
 
     async def _begin(self) -> None:
         st = self.link.status

@@ -96,8 +96,9 @@ class RelaySyncBoard(client.SyncBoard):
         super().__init__()
         self.released = released
 
-    async def arrive(self, token: int, parties: int, runner) -> None:
+    async def arrive(self, token: int, parties: int, runner) -> bool:
         names = sorted({*self.waiting.get(token, {}), runner.name})
-        await super().arrive(token, parties, runner)
-        if token not in self.waiting:
+        released = await super().arrive(token, parties, runner)
+        if released:
             self.released(token, names)
+        return released
