@@ -179,7 +179,7 @@ async def _fake_robots(ids, key=KEY, **kw):
             speed=kw.get("speed", 40.0),
             rate=50.0,
             deviate=kw.get("deviate", set()) if rid == "r1" else set(),
-            fault=set(),
+            fault=kw.get("fault", {}).get(rid, set()),
         )
         server = await serve(robot.session, "127.0.0.1", 0)
         robots[rid] = robot
@@ -275,6 +275,52 @@ def test_relay_commands_pause_resume_abort(plan_file):
             busy = await _until(ws, lambda m: m["type"] == "error", log)
             assert "is running a job" in busy["message"]
             await _until(ws, lambda m: m["type"] == "step_event" and m["step_event"]["jobId"] == 2, log)
+            await ws.close()
+        finally:
+            await server.close()
+            for s in servers:
+                s.close()
+
+    run(go())
+
+
+def test_a_failed_robot_releases_its_sync_partner_with_the_reason(plan_file):
+    # r2 waits at sync 1 (its first step) for r1, whose step 6 faults: r2's job is aborted and
+    # the page is told which sync and why, instead of r2 waiting for ever
+    async def go():
+        robots, servers, urls = await _fake_robots(["r1", "r2"], fault={"r1": {6}})
+        server = TwinServer(plan_path=plan_file, robots=[(u, KEY) for u in urls])
+        await server.start()
+        log = []
+        try:
+            ws = await _page(server)
+            for rid in ("r1", "r2"):
+                await _until(
+                    ws, lambda m, rid=rid: m["type"] == "robot" and m["connected"] and m["id"] == rid, log
+                )
+            await ws.send(json.dumps({"type": "start"}))
+            ended = {}
+
+            def both_ended(m):
+                if m["type"] == "job_ended":
+                    ended[m["robot"]] = m["message"]
+                return len(ended) == 2
+
+            await _until(ws, both_ended, log)
+            assert "step 6 failed: FAIL_JOINT_FAULT" in ended["r1"]
+            assert ended["r2"].startswith(
+                "robot r2: sync 1 will never be released: robot r1 stopped: step 6 failed"
+            )
+            aborted = [
+                m
+                for m in log
+                if m["type"] == "step_event"
+                and m["robot"] == "r2"
+                and m["step_event"]["kind"] == "STEP_FAILED"
+            ]
+            assert aborted and aborted[0]["step_event"]["reason"] == "FAIL_ABORTED"
+            assert not any(m["type"] == "sync_released" for m in log)
+            assert robots["r2"].last_done == 0  # it never went past its WaitSync
             await ws.close()
         finally:
             await server.close()

@@ -341,7 +341,15 @@ class JobRunner:
             if self.link.ws is None:
                 await self.link.connect()
             status = await self.link.request(self._handle_quietly, command=pb.Command(kind=pb.COMMAND_ABORT))
-            self.log({"event": "aborted", "robot": self.name, "status": _brief(status)})
+            self.log({"event": "abort_sent", "robot": self.name, "status": _brief(status)})
+            # stay until the robot shows the job stopped (an aborted WaitSync fails FAIL_ABORTED)
+            deadline = time.monotonic() + self.link.timeout_s
+            while time.monotonic() < deadline:
+                env = await self.link.recv(max(0.05, deadline - time.monotonic()))
+                await self._handle_quietly(env)
+                if _job_stopped(env, self.job_id):
+                    self.log({"event": "aborted", "robot": self.name, "mode": self.progress.mode})
+                    return
         except (*LINK_ERRORS, MilabotError) as error:
             self.log({"event": "abort_failed", "robot": self.name, "error": str(error) or repr(error)})
 
@@ -367,11 +375,7 @@ class JobRunner:
             except TimeoutError:
                 continue
             await self._handle(env)
-            kind = env.WhichOneof("body")
-            if kind == "telemetry" and env.telemetry.job_id == self.job_id:
-                if env.telemetry.mode in (pb.ROBOT_IDLE, pb.ROBOT_FAULT):
-                    return
-            elif kind == "status" and (not env.status.job_active or env.status.job_id != self.job_id):
+            if _job_stopped(env, self.job_id):
                 return
 
     async def _begin(self) -> None:
@@ -511,6 +515,18 @@ class JobRunner:
         self.progress.done = self._done_count()
         if self.on_progress is not None:
             self.on_progress(self.progress)
+
+
+def _job_stopped(env, job_id: int) -> bool:
+    """Whether a message from the robot shows job `job_id` no longer running."""
+    kind = env.WhichOneof("body")
+    if kind == "step_event":
+        return env.step_event.job_id == job_id and env.step_event.kind == pb.STEP_FAILED
+    if kind == "telemetry":
+        return env.telemetry.job_id == job_id and env.telemetry.mode in (pb.ROBOT_IDLE, pb.ROBOT_FAULT)
+    if kind == "status":
+        return not env.status.job_active or env.status.job_id != job_id
+    return False
 
 
 def _brief(status) -> dict:

@@ -12,6 +12,7 @@ still sees every message through the same link.
 
 from __future__ import annotations
 
+import asyncio
 from collections.abc import Callable
 
 from google.protobuf import json_format
@@ -47,6 +48,8 @@ class RelayLink(client.RobotLink):
         self.error = ""
         self.last_job_id = 0
         self.runner: client.JobRunner | None = None
+        self.job_over = asyncio.Event()  # set while no runner holds this link
+        self.job_over.set()
         self.abort_requested = False
 
     def describe(self) -> dict:

@@ -14,6 +14,7 @@ A request without the right token gets 403 and nothing else. Robot keys stay in 
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import email.utils
 import hmac
 import http
@@ -276,6 +277,10 @@ class TwinServer:
         missing = [link.robot_id for link in links if link.robot_id not in programs]
         if missing:
             raise MilabotError(f"the plan has no program for robot {', '.join(missing)}")
+        for link in links:  # a runner whose robot reported the job over is about to hang up
+            if link.runner is not None and link.runner.finished:
+                with contextlib.suppress(TimeoutError):
+                    await asyncio.wait_for(link.job_over.wait(), link.timeout_s)
         busy = [link.robot_id for link in links if link.runner is not None]
         if busy:
             raise MilabotError(f"robot {', '.join(busy)} is running a job: pause, abort or wait for it")
@@ -287,6 +292,7 @@ class TwinServer:
             link.runner = client.JobRunner(
                 link, programs[link.robot_id], job_id, sync=board, reconnect_delay_s=RECONNECT_S
             )
+            link.job_over.clear()
             jobs[link.robot_id] = job_id
         return {"type": "started", "jobs": jobs}
 
@@ -391,6 +397,7 @@ class TwinServer:
         finally:
             link.runner = None
             link.abort_requested = False
+            link.job_over.set()
         self._publish(message)
 
     def _publish(self, msg: dict) -> None:
