@@ -91,6 +91,35 @@ def test_run_pushes_every_program_and_logs(tmp_path, key_file, capsys):
         robots.close()
 
 
+def test_run_reports_a_sync_abandoned_by_a_failed_robot(tmp_path, key_file, capsys):
+    plan = plan_pb2.Plan(version=P.FILE_VERSION)
+    for rid, strides in (("r1", 1), ("r2", 2)):
+        program = walk(rid, strides, sync=(5, 2))
+        plan.robots.add(id=rid).start.CopyFrom(program.start)
+        plan.programs.add().CopyFrom(program)
+    P.save_plan(plan, tmp_path / "plan.json")
+    robots = RobotThread("r1", "r2")
+    robots.robots[1].fail_step = 9  # r2 fails before it reaches sync 5; r1 waits there
+    try:
+        log = tmp_path / "run.log"
+        args = ["run", str(tmp_path / "plan.json"), "--key-file", str(key_file), "--log", str(log), "--quiet"]
+        for r in robots.robots:
+            args += ["--robot", r.url]
+        assert main(args) == 2
+        err = capsys.readouterr().err
+        assert "robot r2: step 9 failed: FAIL_TRACKING" in err
+        assert "robot r1: sync 5 will never be released: robot r2 stopped: step 9 failed" in err
+        assert robots.robots[0].commands == [pb.COMMAND_ABORT]
+        assert robots.robots[0].mode == pb.ROBOT_FAULT  # its aborted WaitSync: it holds
+        records = [json.loads(line) for line in log.read_text().splitlines()]
+        assert {"event": "sync_abandoned", "robot": "r1", "token": 5}.items() <= next(
+            r for r in records if r["event"] == "sync_abandoned"
+        ).items()
+        assert records[-1]["event"] == "end" and records[-1]["ok"] is False
+    finally:
+        robots.close()
+
+
 def test_run_explains_user_errors(tmp_path, key_file, capsys):
     write_plan(tmp_path / "plan.json", "r1", "r2")
     assert (
