@@ -330,6 +330,39 @@ def test_a_failed_robot_releases_its_sync_partner_with_the_reason(plan_file):
     run(go())
 
 
+def test_a_start_as_soon_as_the_robot_shows_idle_is_not_refused(plan_file):
+    # the page sees the robot idle (forwarded from the job's runner, which hangs up only after
+    # that frame) and starts the next job at once: it must wait for the runner, not refuse
+    async def go():
+        robots, servers, urls = await _fake_robots(["r1"], speed=80.0)
+        server = TwinServer(plan_path=plan_file, robots=[(urls[0], KEY)])
+        await server.start()
+        log = []
+        try:
+            ws = await _page(server)
+            await _until(ws, lambda m: m["type"] == "robot" and m["connected"], log)
+            for job in (1, 2, 3):
+                await ws.send(json.dumps({"type": "start"}))
+                started = await _until(ws, lambda m: m["type"] in ("started", "error"), log)
+                assert started == {"type": "started", "jobs": {"r1": job}}, started
+                await _until(
+                    ws,
+                    lambda m, job=job: (
+                        m["type"] == "telemetry"
+                        and m["telemetry"]["jobId"] == job
+                        and m["telemetry"]["mode"] == "ROBOT_IDLE"
+                    ),
+                    log,
+                )
+            await ws.close()
+        finally:
+            await server.close()
+            for s in servers:
+                s.close()
+
+    run(go())
+
+
 def test_wrong_key_is_reported_and_never_connects(plan_file):
     async def go():
         robots, servers, urls = await _fake_robots(["r1"], key=b"\x01" * 32)
