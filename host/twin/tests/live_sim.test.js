@@ -38,7 +38,7 @@ const snapshot = () => page.evaluate(() => {
     reported: (s.telemetry?.joints ?? []).map((j) => j.positionRad ?? 0),
     drawn: rv.group.userData.joints,
     soles: rv.group.userData.soles,
-    mode: s.mode, lastDone: s.lastDone, done: s.done ?? [], deviation: s.deviation,
+    mode: s.mode, stepId: s.stepId, lastDone: s.lastDone, done: s.done ?? [], deviation: s.deviation,
     planned: window.twin.world.plan.robots[0].segments.map((g) => g.step.id),
   };
 });
@@ -57,15 +57,15 @@ function assertFeetMatch(soles, feet, when) {
   }
 }
 
-// todo, not a gate: about one run in two the page never shows the robot idle after the job ends
-// (the relay's link after the job runner's own connection closes); it still runs and reports.
-test('the page follows milabot-sim through a job started from the page', {
-  skip, timeout: 180000, todo: 'page misses the robot going idle after the job in about half the runs',
-}, async () => {
+// The robot drops a finished job one interpreter tick after the last STEP_DONE; the job runner
+// used to hang up inside that gap and the master then held the finished job (HOLDING, never idle).
+// The runner now stays until the robot reports the job over (docs/twin.md, "Live mode").
+test('the page follows milabot-sim through a job started from the page', { skip, timeout: 180000 }, async () => {
   await page.click('#mode-tabs button[data-mode="live"]');
   await page.waitForFunction(() => window.twin.live.state('r1').frames > 0, null, { timeout: 15000 });
   await page.click('#live-start');
   let compared = 0, paused = false;
+  const poses = new Set();
   const deadline = Date.now() + 90000;
   for (;;) {
     const s = await snapshot();
@@ -73,10 +73,15 @@ test('the page follows milabot-sim through a job started from the page', {
       // what is drawn is what the robot reported, joint by joint
       s.reported.forEach((q, n) => assert.ok(Math.abs(q - s.drawn[n]) < 1e-5, `joint ${n}: drawn ${s.drawn[n]}, reported ${q}`));
       compared++;
+      poses.add(s.reported.map((q) => q.toFixed(3)).join(','));
     }
-    if (!paused && s.lastDone >= 8) {
+    // pause early (once step 2, a pick, runs): on a loaded machine the sim lags and then catches up
+    // in bursts, and a pause meant for a late step can arrive after the job ended
+    if (!paused && (s.stepId >= 2 || s.lastDone >= 2)) {
       await page.click('#live-pause');
-      await page.waitForFunction(() => window.twin.live.state('r1').mode === 'paused', null, { timeout: 20000 });
+      await page.waitForFunction(() => window.twin.live.state('r1').mode === 'paused', null, { timeout: 20000 }).catch(async (e) => {
+        throw new Error(`${e.message}: ${JSON.stringify(await snapshot())}; message: ${await page.textContent('#message')}`);
+      });
       // PAUSED comes at once; the robot finishes its step, then holds with both feet gripping
       for (let w = await simWorld(sim.robots[0].url); w.robots[0].step_id !== 0 || !w.robots[0].feet.every((f) => f.attached);) {
         assert.ok(Date.now() < deadline, `the robot never held: ${JSON.stringify(w.robots[0])}`);
@@ -95,9 +100,13 @@ test('the page follows milabot-sim through a job started from the page', {
     assert.ok(Date.now() < deadline, `job did not finish: last done ${s.lastDone} of ${s.planned.at(-1)}`);
     await new Promise((r) => setTimeout(r, 150));
   }
-  assert.ok(paused && compared > 20, `compared ${compared} frames`);
-  // after the job the relay reconnects its own link (the job runner had its own): allow for it
-  await page.waitForFunction(() => window.twin.live.state('r1').mode === 'idle', null, { timeout: 60000 });
+  // how many frames the loop sees depends on the machine's load; the drawing must have followed
+  // the robot through several distinct poses
+  assert.ok(paused && compared >= 5 && poses.size >= 3, `compared ${compared} frames, ${poses.size} poses`);
+  // the runner hangs up only once the robot reported the job over: idle comes with the last frames
+  await page.waitForFunction(() => window.twin.live.state('r1').mode === 'idle', null, { timeout: 10000 }).catch(async (e) => {
+    throw new Error(`${e.message}: the robot never showed idle after the job: ${JSON.stringify(await snapshot())} ${JSON.stringify((await simWorld(sim.robots[0].url)).robots[0])}`);
+  });
   await new Promise((r) => setTimeout(r, 400));
   const end = await snapshot();
   // every step's STEP_DONE reached the page, once and in program order
