@@ -26,15 +26,6 @@ int16_t s16(uint16_t v) { return static_cast<int16_t>(v); }
 
 }  // namespace
 
-Gripper::Gripper(Kind kind, const hal::Clock& clock, ServoOutput& servo, PositionSensor& pot,
-                 hal::Storage& storage)
-    : kind_(kind),
-      clock_(clock),
-      servo_(servo),
-      pot_(pot),
-      storage_(storage),
-      cal_() {}  // set by begin()
-
 void Gripper::begin() {
   calibrated_ = load_calibration(storage_, &cal_);
   if (!calibrated_) cal_ = default_calibration(kind_);

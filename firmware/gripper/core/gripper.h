@@ -100,8 +100,10 @@ const uint16_t kTickMs = 10;
 
 class Gripper {
  public:
-  Gripper(Kind kind, const hal::Clock& clock, ServoOutput& servo, PositionSensor& pot,
-          hal::Storage& storage);
+  constexpr Gripper(Kind kind, const hal::Clock& clock, ServoOutput& servo, PositionSensor& pot,
+                    hal::Storage& storage)
+      : kind_(kind), clock_(clock), servo_(servo), pot_(pot), storage_(storage), cal_() {}
+  // (constexpr: a global Gripper is constant-initialized, no start-up code; cal_ set by begin())
 
   // Loads the calibration (or the nominal one of the kind), measures and holds.
   void begin();

@@ -42,11 +42,6 @@ Status status_of(Result r) {
 
 }  // namespace
 
-Kind kind_for_bus_address(uint8_t address) {
-  return bus::kind_for_address(address) == bus::ModuleKind::kCarrier ? Kind::kCarrier
-                                                                      : Kind::kFoot;
-}
-
 GripperSlave::GripperSlave(uint8_t address, Gripper& core)
     : core_(core),
       regs_(address,

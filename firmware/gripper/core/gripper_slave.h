@@ -31,7 +31,11 @@ namespace gripper {
 
 // A module's kind follows from its bus address: carriers at 0x28..0x2A, everything else is treated
 // as a foot (the kind that needs the unlock), so a misconfigured module errs on the safe side.
-Kind kind_for_bus_address(uint8_t address);
+// constexpr: a module's Gripper is constant-initialized (no start-up code on the ATtiny).
+constexpr Kind kind_for_bus_address(uint8_t address) {
+  return bus::kind_for_address(address) == bus::ModuleKind::kCarrier ? Kind::kCarrier
+                                                                      : Kind::kFoot;
+}
 
 class GripperSlave : public bus::RegisterHooks {
  public:

@@ -37,19 +37,6 @@ static_assert(reg::kJointMotorOutputSlip + 2 == kJointRegisterBytes, "joint end"
 
 }  // namespace
 
-ModuleKind kind_for_address(uint8_t address) {
-  if (address >= kJointAddressBase && address < kJointAddressBase + kJointCount) {
-    return ModuleKind::kJoint;
-  }
-  if (address >= kFootAddressBase && address < kFootAddressBase + kFootCount) {
-    return ModuleKind::kFoot;
-  }
-  if (address >= kCarrierAddressBase && address < kCarrierAddressBase + kCarrierCount) {
-    return ModuleKind::kCarrier;
-  }
-  return ModuleKind::kUnknown;
-}
-
 Status check_gripper_unlock(ModuleKind kind, uint8_t reg, const uint8_t* data, uint8_t len) {
   if (kind != ModuleKind::kFoot) return Status::kOk;
   const unsigned start = reg;

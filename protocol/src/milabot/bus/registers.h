@@ -78,7 +78,15 @@ struct RegisterInfo {
 enum class ModuleKind : uint8_t { kUnknown = 0, kJoint = 1, kFoot = 2, kCarrier = 3 };
 
 // Kind expected at a bus address (kUnknown for an address no MILAbot module uses).
-ModuleKind kind_for_address(uint8_t address);
+constexpr ModuleKind kind_for_address(uint8_t address) {
+  return address >= kJointAddressBase && address < kJointAddressBase + kJointCount
+             ? ModuleKind::kJoint
+         : address >= kFootAddressBase && address < kFootAddressBase + kFootCount
+             ? ModuleKind::kFoot
+         : address >= kCarrierAddressBase && address < kCarrierAddressBase + kCarrierCount
+             ? ModuleKind::kCarrier
+             : ModuleKind::kUnknown;
+}
 
 // ---- Magic values ----------------------------------------------------------------------------
 constexpr uint16_t kClearFaultsMagic = 0xC1EA;      // CLEAR_FAULTS
