@@ -7,16 +7,18 @@ measured twice:
 
   objects  the section sizes of the object files summed before linking: an upper bound that
            counts code nobody calls. The heap/exception check runs on these objects.
-  image    the objects linked with -Wl,--gc-sections into a link-check image,
-           tools/embedded/<module>_image.cpp: a plain C++ program that wires the core exactly as
-           its board layer does (static instances, stub HAL classes on volatile registers, a
-           main() calling the board's setup()/loop() and I2C callbacks). Flash = .text + .rodata
-           + .data (+ constructor tables, exception index), RAM = .data + .bss: static RAM only,
-           the stack is not included. No start files, vector table, Arduino core or libraries:
-           only the core, what it pulls from libc/libgcc and the small stubs.
+  image    the objects linked with -Wl,--gc-sections together with the REAL board layer,
+           firmware/<module>/board/*.cpp, compiled against minimal stand-ins of its libraries
+           (tools/embedded/stubs/<library>/: Arduino core, SimpleFOC, Wire, WiFi, ...; headers
+           whose declarations follow the pinned upstream versions, bodies on volatile
+           registers; the Arduino core stub's main() calls setup() and loop()). Flash = .text
+           + .rodata + .data (+ constructor tables, exception index), RAM = .data + .bss:
+           static RAM only, the stack is not included. The library stand-ins' own flash is
+           left out of the budgeted figure (their code is not the libraries' real code); the
+           board layer's is reported apart (or, under LTO, charged to the core).
 
-The check fails when a core does not compile, references the heap or exceptions, when its image
-does not link, or when the image is over the core's flash or RAM budget. See docs/embedded-check.md.
+The check fails when a core or a board file does not compile, references the heap or exceptions,
+when its image does not link, or when the image is over the core's flash or RAM budget. See docs/embedded-check.md.
 
     python tools/embedded_check.py            # all cores, table on stdout
     python tools/embedded_check.py --json     # the same as JSON
@@ -41,8 +43,9 @@ COMMON_FLAGS = ["-Os", "-ffunction-sections", "-fdata-sections", "-fno-exception
 # The native build has -Wconversion too. A core that breaks under it would get
 # wconversion=False in its Target, with a comment naming the lines; none does today.
 WCONVERSION = "-Wconversion"
-# The images only: function-local statics (the board layers' `static Session wifi(...)`) without
-# the __cxa_guard_* calls, as Arduino cores build them (their platform files pass this flag).
+# Board layers and library stand-ins only: function-local statics (the board layers' `static
+# Session wifi(...)`) without the __cxa_guard_* calls, as Arduino cores build them (their platform
+# files pass this flag).
 IMAGE_FLAGS = ["-fno-threadsafe-statics"]
 LINK_FLAGS = ["-nostartfiles", "-Wl,-e,main", "-Wl,--gc-sections"]
 # Symbols that mean the heap or exceptions are used (new/delete, malloc family, throw).
@@ -77,8 +80,13 @@ class Target:
     # Linking: the driver (None: cxx) and its flags besides `flags` and LINK_FLAGS.
     linker: str | None = None
     link_flags: list[str] = field(default_factory=list)
-    # tools/embedded/<file> translation units linked into the image besides <module>_image.cpp.
-    image_extra: tuple[str, ...] = ()
+    # Preprocessor definitions of the framework build (every source: core, board, stand-ins).
+    defines: tuple[str, ...] = ()
+    # tools/embedded/stubs/<dir> library stand-ins the board layer is compiled against and linked
+    # with (their headers on the board's include path, their sources in the image).
+    libraries: tuple[str, ...] = ()
+    # Those of `libraries` whose headers the core itself may include (the master's mbedTLS).
+    core_libraries: tuple[str, ...] = ()
     # What the image leaves out, printed under the table.
     image_note: str = ""
 
@@ -88,7 +96,14 @@ TARGETS = [
            "arm-none-eabi-g++", "arm-none-eabi-size", "arm-none-eabi-nm",
            ["-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16", "-std=gnu++17"],
            flash_budget=96 * 1024, ram_budget=24 * 1024, skip_protocol=("serial",),
-           link_flags=["--specs=nano.specs", "--specs=nosys.specs"]),
+           link_flags=["--specs=nano.specs", "--specs=nosys.specs"],
+           # Adafruit SAMD core's board defines for adafruit_feather_m4 (platformio.ini env).
+           defines=("-DARDUINO=10813", "-DARDUINO_ARCH_SAMD", "-D__SAMD51__", "-D__SAMD51J19A__",
+                    "-DADAFRUIT_FEATHER_M4_EXPRESS", "-DF_CPU=120000000L",
+                    "-DMILABOT_MODULE_JOINT"),
+           libraries=("samd51", "simplefoc", "simplefoc_drivers"),
+           image_note="library stand-ins (Adafruit SAMD core, SPI, Wire, SimpleFOC 2.3.4, "
+                      "SimpleFOCDrivers 1.0.8) are not in core flash"),
     # avr-gcc 5.4 from Debian knows no ATtiny1624; avrxmega3 is its core family. The core must
     # stay within C++14 and the C headers of avr-libc (no C++ standard library on AVR).
     Target("gripper", "gripper", "AVRxt (ATtiny1624, 16 KB / 2 KB)",
@@ -99,19 +114,36 @@ TARGETS = [
            # told apart and is charged to the core (stubs = 0): the budget is conservative.
            ["-mmcu=avrxmega3", "-std=gnu++14", "-DF_CPU=20000000UL", "-flto", "-ffat-lto-objects"],
            flash_budget=8 * 1024, ram_budget=512, skip_protocol=("serial",),
-           link_flags=["-flto", "-Os", "-fuse-linker-plugin"]),
+           link_flags=["-flto", "-Os", "-fuse-linker-plugin"],
+           # megaTinyCore's defines for the ATtiny1624 (avr-libc 2.0 here has no io header for it:
+           # the stub provides the registers the board uses).
+           defines=("-DARDUINO=10813", "-DARDUINO_ARCH_MEGAAVR", "-DMEGATINYCORE",
+                    "-D__AVR_ATtiny1624__", "-DMILABOT_MODULE_GRIPPER"),
+           libraries=("megatinycore",),
+           image_note="LTO merges the board layer into the core's units: its flash is charged to "
+                      "the core; the megaTinyCore stand-ins (Wire, Servo, EEPROM, timers) are "
+                      "not"),
     # No libstdc++ for riscv64-unknown-elf here: link with the C driver and picolibc.
     Target("master_wifi", "master_wifi", "RV32IMC (ESP32-C3, 4 MB / 400 KB)",
            "riscv64-unknown-elf-g++", "riscv64-unknown-elf-size", "riscv64-unknown-elf-nm",
            ["-march=rv32imc", "-mabi=ilp32", "-std=gnu++17", "--specs=picolibc.specs"],
            flash_budget=256 * 1024, ram_budget=96 * 1024, with_nanopb=True,
-           linker="riscv64-unknown-elf-gcc", image_extra=("nanopb_stub.c",),
+           linker="riscv64-unknown-elf-gcc",
            # picolibc.ld's default regions are 64 KB flash / 32 KB RAM: the ESP32-C3's instead.
            link_flags=["-Wl,--defsym=__flash_size=0x400000", "-Wl,--defsym=__ram_size=0x64000"],
+           # Arduino-ESP32 2.0.x (espressif32@6.9.0) for esp32-c3-devkitm-1, plus the env's own.
+           # ESP_PLATFORM makes the core declare MbedTlsHmac, as on the board.
+           defines=("-DARDUINO=10812", "-DESP_PLATFORM", "-DESP32", "-DARDUINO_ARCH_ESP32",
+                    "-DCONFIG_IDF_TARGET_ESP32C3", "-DARDUINO_USB_MODE=1",
+                    "-DARDUINO_USB_CDC_ON_BOOT=1", "-DMILABOT_MASTER"),
+           libraries=("esp32", "websockets", "mbedtls", "nanopb"),
+           core_libraries=("mbedtls",),
            image_note="image excludes the nanopb runtime (pb_encode/pb_decode/pb_common: no "
-                      "source here, Debian ships headers and an x86-64 .a; stubbed by "
-                      "tools/embedded/nanopb_stub.c) and mbedTLS (HMAC stubbed); the generated "
-                      "message descriptors are included"),
+                      "source here, Debian ships headers and an x86-64 .a) and mbedTLS's "
+                      "HMAC-SHA256 (ESP-IDF's): stand-ins in tools/embedded/stubs/nanopb and "
+                      "stubs/mbedtls, not in core flash, like the other library stand-ins "
+                      "(Arduino-ESP32 core, WiFi, ESPmDNS, Preferences, Wire, WebSockets "
+                      "2.6.1); the generated message descriptors and MbedTlsHmac are included"),
 ]
 
 
@@ -125,14 +157,18 @@ class Result:
     linked: bool = False
     flash: int = 0              # linked image, everything in it
     ram: int = 0                # linked image static RAM (the core's instances live in the image)
-    stub_flash: int = 0         # flash of the image's own translation units (board stand-in)
+    stub_flash: int = 0         # flash the budget leaves out: board layer + library stand-ins
+    board_flash: int = 0        # flash of the board layer's own objects (0 under LTO: merged)
+    lib_flash: int = 0          # flash of the library stand-ins (tools/embedded/stubs)
+    board_objects: int = 0      # board files compiled
     sections: dict[str, int] = field(default_factory=dict)  # linked image, counted ones
     problems: list[str] = field(default_factory=list)
 
     @property
     def core_flash(self) -> int:
-        """The image's flash without its stand-in board layer: the core, the protocol and what
-        they pull from libc/libgcc. The flash budget applies to this."""
+        """The image's flash without the board layer and the library stand-ins: the core, the
+        protocol and what they pull from libc/libgcc (under LTO, with the board layer). The
+        flash budget applies to this."""
         return self.flash - self.stub_flash
 
 
@@ -152,9 +188,22 @@ def core_sources(target: Target, root: Path = ROOT) -> list[Path]:
     return core + protocol
 
 
-def image_sources(target: Target, root: Path = ROOT) -> list[Path]:
-    embedded = root / "tools" / "embedded"
-    return [embedded / f"{target.module}_image.cpp", *(embedded / n for n in target.image_extra)]
+def stubs_dir(root: Path = ROOT) -> Path:
+    return root / "tools" / "embedded" / "stubs"
+
+
+def board_sources(target: Target, root: Path = ROOT) -> list[Path]:
+    """The real board layer: firmware/<module>/board/*.cpp."""
+    return sorted((root / "firmware" / target.module / "board").glob("*.cpp"))
+
+
+def library_sources(target: Target, root: Path = ROOT) -> list[Path]:
+    """The library stand-ins' sources (.c and .cpp under each tools/embedded/stubs/<dir>)."""
+    out: list[Path] = []
+    for name in target.libraries:
+        out += sorted(p for p in (stubs_dir(root) / name).rglob("*")
+                      if p.suffix in (".c", ".cpp"))
+    return out
 
 
 def nanopb_sources(workdir: Path, root: Path = ROOT) -> tuple[list[Path], list[str]]:
@@ -174,9 +223,17 @@ def nanopb_sources(workdir: Path, root: Path = ROOT) -> tuple[list[Path], list[s
     return [out / "milabot.pb.c"], [f"-I{out}", f"-I{headers}"]
 
 
-def compile_flags(target: Target, is_c: bool, image: bool = False) -> list[str]:
-    """The flags of one translation unit: the CPU's, then the common (C++) or C ones."""
-    flags = [f for f in target.flags if not (is_c and f.startswith("-std=gnu++"))]
+LTO_FLAGS = ("-flto", "-ffat-lto-objects")
+
+
+def compile_flags(target: Target, is_c: bool, image: bool = False,
+                  lto: bool = True) -> list[str]:
+    """The flags of one translation unit: the CPU's, the framework's defines, then the common
+    (C++) or C ones. lto=False drops LTO (library stand-ins: their share must stay visible in
+    the link map)."""
+    flags = [f for f in target.flags if not (is_c and f.startswith("-std=gnu++"))
+             and (lto or f not in LTO_FLAGS)]
+    flags += list(target.defines)
     if is_c:
         return flags + ["-std=gnu11", "-Os", "-ffunction-sections", "-fdata-sections"]
     flags = flags + COMMON_FLAGS + ([WCONVERSION] if target.wconversion else [])
@@ -184,14 +241,15 @@ def compile_flags(target: Target, is_c: bool, image: bool = False) -> list[str]:
 
 
 def compile_sources(target: Target, sources: list[Path], include: list[str], workdir: Path,
-                    root: Path = ROOT, image: bool = False, tag: str = "") -> tuple[list[Path], list[str]]:
+                    root: Path = ROOT, image: bool = False, tag: str = "",
+                    lto: bool = True) -> tuple[list[Path], list[str]]:
     """Compiles each source to an object in workdir; returns the objects and the problems."""
     objects, problems = [], []
     for index, source in enumerate(sources):
         obj = workdir / f"{tag}{index:03d}_{source.stem}.o"
         is_c = source.suffix == ".c"
         compiler = target.cxx[:-3] + "gcc" if is_c else target.cxx
-        proc = subprocess.run([compiler, *compile_flags(target, is_c, image), *include, "-c",
+        proc = subprocess.run([compiler, *compile_flags(target, is_c, image, lto), *include, "-c",
                                str(source), "-o", str(obj)], capture_output=True, text=True)
         if proc.returncode != 0:
             problems.append(f"{_rel(source, root)} does not compile:\n      "
@@ -276,6 +334,7 @@ def image_sizes(target: Target, elf: Path) -> tuple[int, int, dict[str, int], li
 
 _MAP_OUTPUT = re.compile(r"^(\.\S+)(?:\s+0x[0-9a-fA-F]+\s+0x[0-9a-fA-F]+.*)?$")
 _MAP_INPUT = re.compile(r"^ (\S+)(?:\s+0x[0-9a-fA-F]+\s+0x([0-9a-fA-F]+)\s+(\S.*))?$")
+_MAP_FILL = re.compile(r"^ \*fill\*\s+0x[0-9a-fA-F]+\s+0x([0-9a-fA-F]+)")
 _MAP_CONTINUED = re.compile(r"^\s{10,}0x[0-9a-fA-F]+\s+0x([0-9a-fA-F]+)\s+(\S.*)$")
 
 
@@ -283,7 +342,9 @@ def map_contributions(map_text: str) -> dict[str, tuple[int, int]]:
     """(flash, RAM) bytes each input file puts in a linked image, from its GNU ld map.
 
     Keys are file names as the map writes them without their folder ("001_gripper.o",
-    "libgcc.a(_mulsi3.o)"); alignment fill is not attributed.
+    "libgcc.a(_mulsi3.o)"). Alignment fill is charged to the input section that follows it
+    (the one whose alignment asked for it: the joint board's 8 KB-aligned flash block costs up
+    to 8 KB of padding); fill at the end of an output section is not attributed.
     """
     start = map_text.find("Linker script and memory map")
     if start < 0:
@@ -291,13 +352,19 @@ def map_contributions(map_text: str) -> dict[str, tuple[int, int]]:
     out: dict[str, tuple[int, int]] = {}
     kind: str | None = None   # memory kind of the current output section
     pending = False            # an input section name alone on its line, its size on the next
+    fill = 0                   # alignment fill waiting for the next input section
     for line in map_text[start:].splitlines()[1:]:
         output = _MAP_OUTPUT.match(line)
         if output:
             kind = _section_kind(output.group(1))
             pending = False
+            fill = 0
             continue
         size = owner = None
+        padding = _MAP_FILL.match(line)
+        if padding:
+            fill += int(padding.group(1), 16)
+            continue
         entry = _MAP_INPUT.match(line)
         if entry and not entry.group(1).startswith("*") or entry and entry.group(1) == "COMMON":
             if entry.group(2) is None:
@@ -313,7 +380,8 @@ def map_contributions(map_text: str) -> dict[str, tuple[int, int]]:
             continue
         name = owner.strip().rsplit("/", 1)[-1]
         flash, ram = out.get(name, (0, 0))
-        length = int(size, 16)
+        length = int(size, 16) + fill
+        fill = 0
         out[name] = (flash + (length if kind in ("flash", "data") else 0),
                      ram + (length if kind in ("data", "bss") else 0))
     return out
@@ -346,8 +414,12 @@ def check_target(target: Target, workdir: Path, root: Path = ROOT) -> Result:
         result.problems.append(f"tool {', '.join(sorted(set(missing)))} not found "
                                "(run make setup)")
         return result
-    include = [f"-I{root / 'protocol' / 'src'}", f"-I{root / 'firmware' / target.module / 'core'}"]
+    protocol = [f"-I{root / 'protocol' / 'src'}"]
+    libs = [f"-I{stubs_dir(root) / name}" for name in target.libraries]
+    core_libs = [f"-I{stubs_dir(root) / name}" for name in target.core_libraries]
+    include = protocol + [f"-I{root / 'firmware' / target.module / 'core'}"] + core_libs
     c_sources: list[Path] = []
+    nanopb_include: list[str] = []
     if target.with_nanopb and (root / "protocol" / "proto" / "milabot.proto").exists():
         c_sources, nanopb_include = nanopb_sources(workdir, root)
         include += nanopb_include
@@ -364,35 +436,52 @@ def check_target(target: Target, workdir: Path, root: Path = ROOT) -> Result:
         result.ok = False
         return result
 
-    images = image_sources(target, root)
-    absent = [p for p in images if not p.exists()]
-    if absent:
-        result.problems.append("no link-check image: " + ", ".join(_rel(p, root) for p in absent))
+    # The real board layer, as PlatformIO builds it: the framework's and the libraries' headers
+    # (here the stand-ins) on the include path, with the protocol's; the core through ../core.
+    boards = board_sources(target, root)
+    if not boards:
+        board_dir = root / "firmware" / target.module / "board"
+        result.problems.append(f"no board layer: {_rel(board_dir, root)}/*.cpp")
+        result.ok = False
+        return result
+    board_include = protocol + nanopb_include + libs
+    board_objects, problems = compile_sources(target, boards, board_include, workdir, root,
+                                              image=True, tag="board_")
+    result.board_objects = len(board_objects)
+    result.problems += problems
+    lib_objects, lib_problems = compile_sources(target, library_sources(target, root),
+                                                board_include, workdir, root, image=True,
+                                                tag="lib_", lto=False)
+    result.problems += lib_problems
+    if problems or lib_problems:
+        result.ok = False
+        return result
+    used = forbidden_symbols(target, board_objects)
+    if used:
+        result.problems.append("board layer references the heap or exceptions: " + ", ".join(used))
+
+    elf, errors = link_image(target, board_objects + lib_objects + objects, workdir)
+    if elf is None:
+        result.problems.append(f"image does not link:\n      {_first_lines(errors)}")
     else:
-        image_objects, problems = compile_sources(target, images, include, workdir, root,
-                                                  image=True, tag="image_")
-        result.problems += problems
-        if not problems:
-            elf, errors = link_image(target, image_objects + objects, workdir)
-            if elf is None:
-                result.problems.append(f"image does not link:\n      {_first_lines(errors)}")
-            else:
-                result.linked = True
-                result.flash, result.ram, result.sections, unknown = image_sizes(target, elf)
-                if unknown:
-                    result.problems.append("image has sections of unknown memory: "
-                                           + ", ".join(unknown))
-                owners = map_contributions(image_map(target, workdir).read_text())
-                if not owners:
-                    result.problems.append("image link map could not be read")
-                result.stub_flash = sum(flash for name, (flash, _) in owners.items()
-                                        if name.startswith("image_"))
-                if result.core_flash > target.flash_budget:
-                    result.problems.append(f"core flash in the image {result.core_flash} B over "
-                                           f"budget {target.flash_budget} B")
-                if result.ram > target.ram_budget:
-                    result.problems.append(f"image RAM {result.ram} B over budget "
-                                           f"{target.ram_budget} B")
+        result.linked = True
+        result.flash, result.ram, result.sections, unknown = image_sizes(target, elf)
+        if unknown:
+            result.problems.append("image has sections of unknown memory: " + ", ".join(unknown))
+        owners = map_contributions(image_map(target, workdir).read_text())
+        if not owners:
+            result.problems.append("image link map could not be read")
+        result.board_flash = sum(flash for name, (flash, _) in owners.items()
+                                 if name.startswith("board_"))
+        result.lib_flash = sum(flash for name, (flash, _) in owners.items()
+                               if name.startswith("lib_"))
+        result.stub_flash = result.board_flash + result.lib_flash
+        if result.core_flash > target.flash_budget:
+            result.problems.append(f"core flash in the image {result.core_flash} B over "
+                                   f"budget {target.flash_budget} B")
+        if result.ram > target.ram_budget:
+            result.problems.append(f"image RAM {result.ram} B over budget "
+                                   f"{target.ram_budget} B")
     result.ok = not result.problems
     return result
 
@@ -404,11 +493,12 @@ def compile_target(target: Target, workdir: Path) -> Result:
 
 def as_json(results: list[Result]) -> list[dict]:
     return [{"core": r.target.name, "cpu": r.target.cpu, "ok": r.ok,
-             "objects": r.objects,
+             "objects": r.objects, "board_objects": r.board_objects,
              "objects_flash_bytes": r.objects_flash, "objects_ram_bytes": r.objects_ram,
              "linked": r.linked, "image_flash_bytes": r.flash,
-             "image_stub_flash_bytes": r.stub_flash, "flash_bytes": r.core_flash,
-             "ram_bytes": r.ram,
+             "image_stub_flash_bytes": r.stub_flash,
+             "image_board_flash_bytes": r.board_flash, "image_lib_flash_bytes": r.lib_flash,
+             "flash_bytes": r.core_flash, "ram_bytes": r.ram,
              "flash_budget": r.target.flash_budget, "ram_budget": r.target.ram_budget,
              "image_sections": r.sections, "image_note": r.target.image_note,
              "problems": r.problems} for r in results]
@@ -418,21 +508,25 @@ def print_table(results: list[Result]) -> None:
     print("embedded check: firmware cores built with the real CPUs' compilers, sizes in bytes")
     print("  objects: flash summed over the core's objects before linking (unused code")
     print("  counted, libc/libgcc not)")
-    print("  image: flash of the linked link-check image (--gc-sections); stubs: its stand-in")
-    print("  board layer; core flash = image - stubs (budgeted); static RAM = .data + .bss of")
-    print("  the image (the core's instances), stack not included")
-    print(f"{'core':<13}{'cpu':<41}{'objects':>8}{'image':>7}{'stubs':>6}"
+    print("  image: flash of the linked image (--gc-sections) of the core with the real board")
+    print("  layer (firmware/<module>/board) and library stand-ins (tools/embedded/stubs);")
+    print("  board, libs: their shares (board 'lto': merged into the core's units, charged to")
+    print("  it); core flash = image - board - libs (budgeted); static RAM = .data + .bss of")
+    print("  the image, stack not included")
+    print(f"{'core':<13}{'cpu':<41}{'objects':>8}{'image':>7}{'board':>6}{'libs':>6}"
           f"{'core flash':>15}{'static RAM':>14}  status")
     for r in results:
         budget_f, budget_r = r.target.flash_budget, r.target.ram_budget
+        lto = "-flto" in r.target.flags
         if r.linked:
-            image, stubs = str(r.flash), str(r.stub_flash)
+            image, libs = str(r.flash), str(r.lib_flash)
+            board = "lto" if lto and r.board_flash == 0 else str(r.board_flash)
             flash, ram = f"{r.core_flash}/{budget_f}", f"{r.ram}/{budget_r}"
         else:
-            image, stubs, flash, ram = "-", "-", f"-/{budget_f}", f"-/{budget_r}"
-        print(f"{r.target.name:<13}{r.target.cpu:<41}{r.objects_flash:>8}{image:>7}{stubs:>6}"
-              f"{flash:>15}{ram:>14}  {'ok' if r.ok else 'FAIL'} ({r.objects} objects"
-              f"{', linked' if r.linked else ', not linked'})")
+            image, board, libs, flash, ram = "-", "-", "-", f"-/{budget_f}", f"-/{budget_r}"
+        print(f"{r.target.name:<13}{r.target.cpu:<41}{r.objects_flash:>8}{image:>7}{board:>6}"
+              f"{libs:>6}{flash:>15}{ram:>14}  {'ok' if r.ok else 'FAIL'} ({r.objects} core + "
+              f"{r.board_objects} board objects{', linked' if r.linked else ', not linked'})")
         if r.target.image_note:
             print(f"    note: {r.target.image_note}")
         for problem in r.problems:

@@ -1,8 +1,9 @@
 """tools/embedded_check.py on tiny synthetic cores in a temporary tree (real cross compilers).
 
-Each case writes firmware/<module>/core/*.cpp and tools/embedded/<module>_image.cpp under tmp_path,
-then runs the check's own check_target() on it with the CPU settings of a real core. Skips only
-when the cross compiler of that CPU is not installed.
+Each case writes firmware/<module>/core/*.cpp, a board layer firmware/<module>/board/main.cpp and a
+library stand-in tools/embedded/stubs/tinycore/ (an Arduino-like header and the main() that calls
+setup() and loop()) under tmp_path, then runs the check's own check_target() on it with the CPU
+settings of a real core. Skips only when the cross compiler of that CPU is not installed.
 """
 
 from __future__ import annotations
@@ -61,31 +62,58 @@ void tiny_step(uint8_t value) { g_buffer[value % sizeof g_buffer] = value; }
 uint8_t tiny_read(uint8_t index) { return g_buffer[index % sizeof g_buffer]; }
 """
 
-IMAGE = """\
-#include "tiny.h"
+# The board layer: Arduino-style setup()/loop() on the stand-in library's API.
+BOARD = """\
+#include <TinyCore.h>
+#include "../core/tiny.h"
+void setup() { tiny_core_begin(); }
+void loop() {
+  tiny_step(tiny_core_read());
+  tiny_core_write(tiny_read(tiny_core_read()));
+}
+"""
+
+# A library stand-in: its header (the API the board calls) and its source with main().
+LIB_HEADER = """\
+// Stub of a tiny framework for the tests.
+#include <stdint.h>
+void tiny_core_begin();
+uint8_t tiny_core_read();
+void tiny_core_write(uint8_t value);
+void setup();
+void loop();
+"""
+
+LIB_SOURCE = """\
+#include "TinyCore.h"
 namespace {
 inline volatile uint8_t& reg8(uintptr_t address) {
   return *reinterpret_cast<volatile uint8_t*>(address);
 }
 }  // namespace
+void tiny_core_begin() { reg8(0x2003) = 1; }
+uint8_t tiny_core_read() { return reg8(0x2000); }
+void tiny_core_write(uint8_t value) { reg8(0x2001) = value; }
 int main() {
-  for (;;) {
-    tiny_step(reg8(0x2000));
-    reg8(0x2001) = tiny_read(reg8(0x2002));
-  }
+  setup();
+  for (;;) loop();
 }
 """
 
 
-def make_tree(root: Path, core: str, image: str | None = IMAGE, header: str = HEADER) -> None:
+def make_tree(root: Path, core: str, board: str | None = BOARD, header: str = HEADER) -> None:
     core_dir = root / "firmware" / "tiny" / "core"
     core_dir.mkdir(parents=True)
     (core_dir / "tiny.h").write_text(header)
     (core_dir / "tiny.cpp").write_text(core)
     (root / "protocol" / "src").mkdir(parents=True)
-    (root / "tools" / "embedded").mkdir(parents=True)
-    if image is not None:
-        (root / "tools" / "embedded" / "tiny_image.cpp").write_text(image)
+    lib = root / "tools" / "embedded" / "stubs" / "tinycore"
+    lib.mkdir(parents=True)
+    (lib / "TinyCore.h").write_text(LIB_HEADER)
+    (lib / "core.cpp").write_text(LIB_SOURCE)
+    if board is not None:
+        (root / "firmware" / "tiny" / "board").mkdir()
+        (root / "firmware" / "tiny" / "board" / "main.cpp").write_text(board)
 
 
 def tiny_target(cpu: str, flash_budget: int = 4096, ram_budget: int = 512):
@@ -97,7 +125,8 @@ def tiny_target(cpu: str, flash_budget: int = 4096, ram_budget: int = 512):
         name="tiny",
         module="tiny",
         with_nanopb=False,
-        image_extra=(),
+        libraries=("tinycore",),
+        core_libraries=(),
         flash_budget=flash_budget,
         ram_budget=ram_budget,
         image_note="",
@@ -138,15 +167,17 @@ def test_image_counts_the_array_in_static_ram(tmp_path, cpu):
 
 
 def test_unused_code_dropped_and_ram_budget_enforced(tmp_path):
-    # ARM: the gripper links with LTO, which merges the image and hides the stubs' share.
+    # ARM: the gripper links with LTO, which merges the board layer into the core's units.
     target = tiny_target("joint_module", ram_budget=256)
     make_tree(tmp_path / "tree", CORE_CLEAN)
     result = run(target, tmp_path)
     assert result.linked
     assert result.objects_flash >= 2048  # the object sum counts the unused table
     assert result.flash < 2048  # the linked image does not
-    assert result.stub_flash > 0  # main() and reg8 are the image's own
-    assert result.core_flash == result.flash - result.stub_flash
+    assert result.board_flash > 0  # setup() and loop() are the board layer's
+    assert result.lib_flash > 0  # main() and the tiny_core_* stand-ins are the library's
+    assert result.stub_flash == result.board_flash + result.lib_flash
+    assert result.core_flash == result.flash - result.board_flash - result.lib_flash
     assert result.ram >= 300
     assert result.problems == [f"image RAM {result.ram} B over budget 256 B"]
     assert not result.ok
@@ -166,6 +197,11 @@ def test_clean_core_passes(tmp_path):
     result = run(target, tmp_path)
     assert result.ok, result.problems
     assert result.objects == 1
+    assert result.board_objects == 1
+    # LTO (the gripper, as PlatformIO builds it): the board is merged into the core's units,
+    # the library stand-ins (compiled without LTO) stay apart.
+    assert result.board_flash == 0
+    assert result.lib_flash > 0
 
 
 def test_conversion_warning_is_an_error(tmp_path):
@@ -180,21 +216,74 @@ def test_conversion_warning_is_an_error(tmp_path):
     assert "conversion" in result.problems[0]
 
 
-def test_missing_image_and_unresolved_symbol_fail(tmp_path):
+def test_missing_board_and_unresolved_symbol_fail(tmp_path):
     target = tiny_target("gripper")
-    make_tree(tmp_path / "tree", CORE_CLEAN, image=None)
+    make_tree(tmp_path / "tree", CORE_CLEAN, board=None)
     result = run(target, tmp_path)
     assert not result.ok
-    assert result.problems == ["no link-check image: tools/embedded/tiny_image.cpp"]
+    assert result.problems == ["no board layer: firmware/tiny/board/*.cpp"]
 
     other = tmp_path / "other"
     other.mkdir()
-    calls_missing = IMAGE.replace("int main() {", "void tiny_missing();\nint main() {\n  tiny_missing();")
-    make_tree(other / "tree", CORE_CLEAN, image=calls_missing)
+    calls_missing = BOARD.replace("void setup() {", "void tiny_missing();\nvoid setup() {\n  tiny_missing();")
+    make_tree(other / "tree", CORE_CLEAN, board=calls_missing)
     result = run(target, other)
     assert not result.ok and not result.linked
     assert result.problems[0].startswith("image does not link")
     assert "tiny_missing" in result.problems[0]
+
+
+@pytest.mark.parametrize("cpu", ["gripper", "master_wifi"])
+def test_board_calling_an_api_the_library_lacks_does_not_compile(tmp_path, cpu):
+    # What the stand-ins are for: a board layer calling a function its library does not declare
+    # (a wrong name or signature at the pinned version) fails here, not on a user's machine.
+    target = tiny_target(cpu)
+    wrong = BOARD.replace("tiny_core_begin();", "tiny_core_begin(115200);")
+    make_tree(tmp_path / "tree", CORE_CLEAN, board=wrong)
+    result = run(target, tmp_path)
+    assert not result.ok and not result.linked
+    assert result.problems[0].startswith("firmware/tiny/board/main.cpp does not compile")
+    assert "tiny_core_begin" in result.problems[0]
+
+
+def test_board_heap_use_is_caught(tmp_path):
+    target = tiny_target("joint_module")
+    heap = "#include <stdlib.h>\n" + BOARD.replace(
+        "void setup() { tiny_core_begin(); }",
+        "uint8_t* g_block = nullptr;\nvoid setup() {\n  tiny_core_begin();\n"
+        "  g_block = static_cast<uint8_t*>(malloc(4));\n}",
+    )
+    make_tree(tmp_path / "tree", CORE_CLEAN, board=heap)
+    result = run(target, tmp_path)
+    assert not result.ok
+    assert any(
+        p.startswith("board layer references the heap or exceptions: ") and "malloc" in p
+        for p in result.problems
+    ), result.problems
+
+
+def test_board_warning_is_an_error(tmp_path):
+    target = tiny_target("joint_module")
+    narrowing = BOARD.replace(
+        "tiny_step(tiny_core_read());", "int wide = tiny_core_read() * 3;\n  tiny_step(wide);"
+    )
+    make_tree(tmp_path / "tree", CORE_CLEAN, board=narrowing)
+    result = run(target, tmp_path)
+    assert not result.ok and not result.linked
+    assert "firmware/tiny/board/main.cpp does not compile" in result.problems[0]
+    assert "conversion" in result.problems[0]
+
+
+def test_every_stub_header_names_what_it_mirrors():
+    # Each stand-in header says which upstream file and version its declarations follow.
+    stubs = ROOT / "tools" / "embedded" / "stubs"
+    used = {name for target in ec.TARGETS for name in target.libraries}
+    assert used and all((stubs / name).is_dir() for name in used)
+    for name in used:
+        headers = sorted((stubs / name).rglob("*.h"))  # nanopb: Debian's own headers
+        for header in headers:
+            first = header.read_text().lstrip("/* ").splitlines()[0]
+            assert first.startswith("Stub of "), f"{header.relative_to(ROOT)}: {first}"
 
 
 def test_map_contributions_split_flash_and_ram():
@@ -205,11 +294,17 @@ Discarded input sections
 Linker script and memory map
 
 .text           0x00000000      0x120
- .text          0x00000000       0x20 /x/image_000_tiny_image.o
+ .text          0x00000000       0x20 /x/board_000_main.o
  .text._ZN4long4nameEv
                 0x00000020       0x80 /x/000_core.o
  *fill*         0x000000a0        0x2
  .text          0x000000a2       0x10 /usr/lib/libgcc.a(_mulsi3.o)
+ *fill*         0x000000b2        0x6
+.rodata         0x00000100     0x2100
+ .rodata        0x00000100        0x8 /x/lib_000_core.o
+ *fill*         0x00000108     0x1ef8
+ .rodata._ZL6kStore
+                0x00002000      0x200 /x/board_001_flash.o
 .data           0x00800000        0x4
  .data          0x00800000        0x4 /x/000_core.o
 .bss            0x00800004       0x30
@@ -218,7 +313,11 @@ Linker script and memory map
  .comment       0x00000000       0x11 /x/000_core.o
 """
     assert ec.map_contributions(text) == {
-        "image_000_tiny_image.o": (0x20, 0),
+        "board_000_main.o": (0x20, 0),
         "000_core.o": (0x80 + 0x4, 0x4 + 0x30),
-        "libgcc.a(_mulsi3.o)": (0x10, 0),
+        # fill is charged to the section after it (whose alignment asked for it)...
+        "libgcc.a(_mulsi3.o)": (0x2 + 0x10, 0),
+        "lib_000_core.o": (0x8, 0),
+        "board_001_flash.o": (0x1EF8 + 0x200, 0),
+        # ...and the 6 bytes at the end of .text belong to nobody
     }

@@ -21,48 +21,50 @@ using milabot::gripper::GripperSlave;
 static_assert(MILABOT_GRIPPER_ADDRESS >= 0x08 && MILABOT_GRIPPER_ADDRESS <= 0x77,
               "MILABOT_GRIPPER_ADDRESS must be a 7-bit I2C address");
 
-class MicrosClock : public milabot::hal::Clock {
+class MicrosClock final : public milabot::hal::Clock {
  public:
   uint32_t micros() const override { return ::micros(); }
 };
 
-class ServoPin : public milabot::gripper::ServoOutput {
+class ServoPin final : public milabot::gripper::ServoOutput {
  public:
-  void begin(uint16_t first_us) {
-    // The first pulse is the core's: set it before attach so the servo never sees a default.
-    servo_.writeMicroseconds(first_us);
-    servo_.attach(MILABOT_PIN_SERVO);
-  }
-  void write_us(uint16_t pulse_us) override {
-    last_us_ = pulse_us;
-    if (servo_.attached()) servo_.writeMicroseconds(pulse_us);
-  }
-  uint16_t last_us() const { return last_us_; }
+  // megaTinyCore's Servo keeps a pulse written before attach() and starts pulsing with it, so
+  // whatever the core wrote during begin() is the servo's first pulse (1500 us if nothing).
+  void attach() { servo_.attach(MILABOT_PIN_SERVO); }
+  void write_us(uint16_t pulse_us) override { servo_.writeMicroseconds(pulse_us); }
 
  private:
   Servo servo_;
-  uint16_t last_us_ = 1500;
 };
 
-class PotPin : public milabot::gripper::PositionSensor {
+class PotPin final : public milabot::gripper::PositionSensor {
  public:
   uint16_t read_raw() override { return static_cast<uint16_t>(analogRead(MILABOT_PIN_POT)); }
 };
 
-class EepromStorage : public milabot::hal::Storage {
+class EepromStorage final : public milabot::hal::Storage {
  public:
+  // Bounds in 16 bits (the EEPROM is 256 B): no 32-bit offset + len that could wrap.
   bool read(uint32_t offset, uint8_t* data, size_t len) override {
-    if (offset + len > size()) return false;
-    for (size_t i = 0; i < len; ++i) data[i] = EEPROM.read(static_cast<int>(offset + i));
+    if (!fits(offset, len)) return false;
+    const int base = static_cast<int>(offset);
+    for (size_t i = 0; i < len; ++i) data[i] = EEPROM.read(base + static_cast<int>(i));
     return true;
   }
   bool write(uint32_t offset, const uint8_t* data, size_t len) override {
-    if (offset + len > size()) return false;
+    if (!fits(offset, len)) return false;
     // update() skips unchanged cells: EEPROM wear only where the calibration changed.
-    for (size_t i = 0; i < len; ++i) EEPROM.update(static_cast<int>(offset + i), data[i]);
+    const int base = static_cast<int>(offset);
+    for (size_t i = 0; i < len; ++i) EEPROM.update(base + static_cast<int>(i), data[i]);
     return true;
   }
   size_t size() const override { return EEPROM.length(); }
+
+ private:
+  static bool fits(uint32_t offset, size_t len) {
+    const size_t n = EEPROM.length();
+    return offset <= n && len <= n - static_cast<size_t>(offset);
+  }
 };
 
 // FNV-1a over the chip's 10-byte serial number (SIGROW.SERNUM0..9): the UID register.
@@ -109,7 +111,7 @@ void on_request() {
 void setup() {
   analogReadResolution(12);  // tinyAVR 2-series ADC: the core works in 12-bit counts
   core.begin();              // loads the calibration, measures, picks the first pulse
-  servo.begin(servo.last_us());
+  servo.attach();           // starts pulsing with the pulse the core chose
   slave.begin(chip_uid(), MILABOT_GRIPPER_FW_VERSION, millis());
   Wire.onReceive(on_receive);
   Wire.onRequest(on_request);

@@ -54,14 +54,14 @@ class WireI2cPort final : public bus::I2cPort {
 class NvsStorage final : public hal::Storage {
  public:
   bool read(uint32_t offset, uint8_t* data, size_t len) override {
-    if (offset + len > master::kConfigRecordSize) return false;
+    if (!fits(offset, len)) return false;
     uint8_t blob[master::kConfigRecordSize];
     if (!load(blob)) return false;
     memcpy(data, blob + offset, len);
     return true;
   }
   bool write(uint32_t offset, const uint8_t* data, size_t len) override {
-    if (offset + len > master::kConfigRecordSize) return false;
+    if (!fits(offset, len)) return false;
     uint8_t blob[master::kConfigRecordSize];
     if (!load(blob)) memset(blob, 0xFF, sizeof(blob));
     memcpy(blob + offset, data, len);
@@ -74,6 +74,10 @@ class NvsStorage final : public hal::Storage {
   size_t size() const override { return master::kConfigRecordSize; }
 
  private:
+  // offset + len could wrap in 32 bits and pass a plain sum check: compare without adding.
+  static bool fits(uint32_t offset, size_t len) {
+    return offset <= master::kConfigRecordSize && len <= master::kConfigRecordSize - offset;
+  }
   bool load(uint8_t* blob) {
     Preferences prefs;
     if (!prefs.begin("milabot", true)) return false;
@@ -147,8 +151,9 @@ master::SessionConfig session_config(bool serial_link) {
 
 void start_wifi() {
   if (!configured) return;
-  WiFi.mode(WIFI_STA);
+  // Arduino-ESP32 2.0.x applies the hostname when the station interface starts: set it first.
   WiFi.setHostname(config.robot_id);
+  WiFi.mode(WIFI_STA);
   WiFi.setAutoReconnect(true);
   WiFi.begin(config.wifi_ssid, config.wifi_password);
   MDNS.end();

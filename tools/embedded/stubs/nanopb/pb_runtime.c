@@ -1,4 +1,4 @@
-/* Link-check image of the master core only (tools/embedded_check.py): stand-ins for the four
+/* Stand-ins for the nanopb 0.4.8 runtime (tools/embedded_check.py, master_wifi): the four
  * nanopb runtime functions the core calls, so that the image links. The nanopb runtime
  * (pb_encode.c, pb_decode.c, pb_common.c) is not available as source here: Debian ships only its
  * headers and an x86-64 libprotobuf-nanopb.a. Its flash is therefore NOT in the master image
