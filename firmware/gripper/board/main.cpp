@@ -44,28 +44,29 @@ class PotPin final : public milabot::gripper::PositionSensor {
 
 class EepromStorage final : public milabot::hal::Storage {
  public:
-  // Bounds in 16 bits (the EEPROM is 256 B): no 32-bit offset + len that could wrap.
+  // megaTinyCore indexes a 256-byte EEPROM with uint8_t; the bounds are checked first, in 16 bits
+  // (a 32-bit offset + len could wrap).
   bool read(uint32_t offset, uint8_t* data, size_t len) override {
     if (!fits(offset, len)) return false;
-    const int base = static_cast<int>(offset);
-    for (size_t i = 0; i < len; ++i) data[i] = EEPROM.read(base + static_cast<int>(i));
+    for (size_t i = 0; i < len; ++i) data[i] = EEPROM.read(static_cast<uint8_t>(offset + i));
     return true;
   }
   bool write(uint32_t offset, const uint8_t* data, size_t len) override {
     if (!fits(offset, len)) return false;
     // update() skips unchanged cells: EEPROM wear only where the calibration changed.
-    const int base = static_cast<int>(offset);
-    for (size_t i = 0; i < len; ++i) EEPROM.update(base + static_cast<int>(i), data[i]);
+    for (size_t i = 0; i < len; ++i) EEPROM.update(static_cast<uint8_t>(offset + i), data[i]);
     return true;
   }
-  size_t size() const override { return EEPROM.length(); }
+  size_t size() const override { return static_cast<size_t>(EEPROMClass::length()); }
 
  private:
   static bool fits(uint32_t offset, size_t len) {
-    const size_t n = EEPROM.length();
+    const size_t n = static_cast<size_t>(EEPROMClass::length());
     return offset <= n && len <= n - static_cast<size_t>(offset);
   }
 };
+
+static_assert(EEPROMClass::length() <= 256, "EEPROM indexes are uint8_t on this part");
 
 // FNV-1a over the chip's 10-byte serial number (SIGROW.SERNUM0..9): the UID register.
 uint32_t chip_uid() {

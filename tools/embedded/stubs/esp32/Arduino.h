@@ -54,9 +54,12 @@ class HWCDC : public Stream {
   operator bool() const;
 };
 
-#if ARDUINO_USB_MODE && ARDUINO_USB_CDC_ON_BOOT
+#if ARDUINO_USB_MODE
+#if ARDUINO_USB_CDC_ON_BOOT  // Serial is the USB CDC port
+extern HWCDC Serial;
+#else
 extern HWCDC USBSerial;
-#define Serial USBSerial
+#endif
 #endif
 
 #endif  // MILABOT_STUB_ESP32_ARDUINO_H

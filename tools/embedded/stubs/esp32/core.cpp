@@ -46,7 +46,7 @@ size_t Print::write(const uint8_t* buffer, size_t size) {
 
 // ---- HWCDC (USB Serial/JTAG) ------------------------------------------------------------------
 HWCDC::HWCDC() {}
-HWCDC USBSerial;
+HWCDC Serial;  // ARDUINO_USB_MODE=1, ARDUINO_USB_CDC_ON_BOOT=1
 void HWCDC::begin(unsigned long baud) { reg32(kUsb + 0x18) = static_cast<uint32_t>(baud); }
 void HWCDC::end() { reg32(kUsb + 0x18) = 0; }
 int HWCDC::available(void) { return static_cast<int>(reg32(kUsb + 0x20) & 0xFFu); }
