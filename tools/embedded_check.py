@@ -6,7 +6,8 @@ way the chip would run it (-Os, no exceptions, no RTTI, warnings as errors, -Wco
 measured twice:
 
   objects  the section sizes of the object files summed before linking: an upper bound that
-           counts code nobody calls. The heap/exception check runs on these objects.
+           counts code nobody calls. The heap/exception check runs on these objects (and
+           on the board layer's).
   image    the objects linked with -Wl,--gc-sections together with the REAL board layer,
            firmware/<module>/board/*.cpp, compiled against minimal stand-ins of its libraries
            (tools/embedded/stubs/<library>/: Arduino core, SimpleFOC, Wire, WiFi, ...; headers
@@ -18,7 +19,8 @@ measured twice:
            board layer's is reported apart (or, under LTO, charged to the core).
 
 The check fails when a core or a board file does not compile, references the heap or exceptions,
-when its image does not link, or when the image is over the core's flash or RAM budget. See docs/embedded-check.md.
+when its image does not link, or when the image is over the core's flash or RAM budget. See
+docs/embedded-check.md.
 
     python tools/embedded_check.py            # all cores, table on stdout
     python tools/embedded_check.py --json     # the same as JSON

@@ -1,7 +1,8 @@
 // Stub of Arduino-ESP32 2.0.x libraries/WiFi/src/WiFi.h, WiFiGeneric.h, WiFiSTA.h and
 // WiFiType.h: wifi_mode_t (WIFI_STA = WIFI_MODE_STA), wl_status_t, and the station calls the
 // master board layer makes, with upstream's signatures and defaults (begin(ssid, passphrase =
-// NULL, channel = 0, bssid = NULL, connect = true), disconnect(wifioff = false, eraseap = false),
+// NULL, channel = 0, bssid = NULL, connect = true) with its String and char* overloads (a
+// char array argument picks the char* one), disconnect(wifioff = false, eraseap = false),
 // static status()). Bodies (core.cpp) are stand-ins. Not upstream code.
 #ifndef MILABOT_STUB_ESP32_WIFI_H
 #define MILABOT_STUB_ESP32_WIFI_H
@@ -42,6 +43,10 @@ class WiFiGenericClass {
 class WiFiSTAClass {
  public:
   wl_status_t begin(const char* ssid, const char* passphrase = NULL, int32_t channel = 0,
+                    const uint8_t* bssid = NULL, bool connect = true);
+  wl_status_t begin(const String& ssid, const String& passphrase = (const char*)NULL,
+                    int32_t channel = 0, const uint8_t* bssid = NULL, bool connect = true);
+  wl_status_t begin(char* ssid, char* passphrase = NULL, int32_t channel = 0,
                     const uint8_t* bssid = NULL, bool connect = true);
   wl_status_t begin();
   bool reconnect();

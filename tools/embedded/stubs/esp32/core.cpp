@@ -163,7 +163,16 @@ wl_status_t WiFiSTAClass::begin(const char* ssid, const char* passphrase, int32_
   reg32(kWifi + 0x14) = connect ? 1u : 0u;
   return status();
 }
-wl_status_t WiFiSTAClass::begin() { return begin(NULL); }
+wl_status_t WiFiSTAClass::begin(const String& ssid, const String& passphrase, int32_t channel,
+                                const uint8_t* bssid, bool connect) {
+  return begin(ssid.c_str(), passphrase.c_str(), channel, bssid, connect);
+}
+wl_status_t WiFiSTAClass::begin(char* ssid, char* passphrase, int32_t channel, const uint8_t* bssid,
+                                bool connect) {
+  return begin(static_cast<const char*>(ssid), static_cast<const char*>(passphrase), channel,
+               bssid, connect);
+}
+wl_status_t WiFiSTAClass::begin() { return begin(static_cast<const char*>(NULL)); }
 bool WiFiSTAClass::reconnect() {
   reg32(kWifi + 0x14) = 1;
   return true;
