@@ -103,7 +103,7 @@ TARGETS = [
            defines=("-DARDUINO=10813", "-DARDUINO_ARCH_SAMD", "-D__SAMD51__", "-D__SAMD51J19A__",
                     "-DADAFRUIT_FEATHER_M4_EXPRESS", "-DF_CPU=120000000L",
                     "-DMILABOT_MODULE_JOINT"),
-           libraries=("samd51", "simplefoc", "simplefoc_drivers"),
+           libraries=("samd51", "arduino_api", "simplefoc", "simplefoc_drivers"),
            image_note="library stand-ins (Adafruit SAMD core, SPI, Wire, SimpleFOC 2.3.4, "
                       "SimpleFOCDrivers 1.0.8) are not in core flash"),
     # avr-gcc 5.4 from Debian knows no ATtiny1624; avrxmega3 is its core family. The core must
@@ -121,7 +121,7 @@ TARGETS = [
            # the stub provides the registers the board uses).
            defines=("-DARDUINO=10813", "-DARDUINO_ARCH_MEGAAVR", "-DMEGATINYCORE",
                     "-D__AVR_ATtiny1624__", "-DMILABOT_MODULE_GRIPPER"),
-           libraries=("megatinycore",),
+           libraries=("megatinycore", "arduino_api"),
            image_note="LTO merges the board layer into the core's units: its flash is charged to "
                       "the core; the megaTinyCore stand-ins (Wire, Servo, EEPROM, timers) are "
                       "not"),
@@ -138,7 +138,7 @@ TARGETS = [
            defines=("-DARDUINO=10812", "-DESP_PLATFORM", "-DESP32", "-DARDUINO_ARCH_ESP32",
                     "-DCONFIG_IDF_TARGET_ESP32C3", "-DARDUINO_USB_MODE=1",
                     "-DARDUINO_USB_CDC_ON_BOOT=1", "-DMILABOT_MASTER"),
-           libraries=("esp32", "websockets", "mbedtls", "nanopb"),
+           libraries=("esp32", "arduino_api", "websockets", "mbedtls", "nanopb"),
            core_libraries=("mbedtls",),
            image_note="image excludes the nanopb runtime (pb_encode/pb_decode/pb_common: no "
                       "source here, Debian ships headers and an x86-64 .a) and mbedTLS's "

@@ -14,7 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "Stream.h"
+#include <Stream.h>
 #include "WString.h"
 
 typedef bool boolean;

@@ -9,7 +9,7 @@
 #define MILABOT_STUB_ESP32_WIRE_H
 
 #include "Arduino.h"
-#include "Stream.h"
+#include <Stream.h>
 
 #define SOC_I2C_SUPPORT_SLAVE 1
 

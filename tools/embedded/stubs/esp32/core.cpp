@@ -38,12 +38,6 @@ int digitalRead(uint8_t pin) { return (reg32(0x6000403C) >> (pin & 31u)) & 1u ? 
 
 unsigned int String::length(void) const { return static_cast<unsigned int>(strlen(buffer_)); }
 
-size_t Print::write(const uint8_t* buffer, size_t size) {
-  size_t n = 0;
-  while (size-- > 0 && write(*buffer++) == 1) ++n;
-  return n;
-}
-
 // ---- HWCDC (USB Serial/JTAG) ------------------------------------------------------------------
 HWCDC::HWCDC() {}
 HWCDC Serial;  // ARDUINO_USB_MODE=1, ARDUINO_USB_CDC_ON_BOOT=1

@@ -8,7 +8,7 @@
 
 #include <Arduino.h>
 
-#include "Stream.h"
+#include <Stream.h>
 
 #define WIRE_HAS_END 1
 

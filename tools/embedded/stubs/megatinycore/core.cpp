@@ -59,12 +59,6 @@ void eeprom_write_byte(uint8_t* address, uint8_t value) {
 }
 }  // extern "C"
 
-size_t Print::write(const uint8_t* buffer, size_t size) {
-  size_t n = 0;
-  while (size-- > 0 && write(*buffer++) == 1) ++n;
-  return n;
-}
-
 // ---- Wire -------------------------------------------------------------------------------------
 TwoWire Wire(kTwi);
 

@@ -6,7 +6,7 @@
 #define MILABOT_STUB_SAMD_WIRE_H
 
 #include "Arduino.h"
-#include "Stream.h"
+#include <Stream.h>
 
 #define BUFFER_LENGTH 32
 

@@ -46,12 +46,6 @@ void delayMicroseconds(unsigned int us) {
 void yield(void) {}
 }  // extern "C"
 
-size_t Print::write(const uint8_t* buffer, size_t size) {
-  size_t n = 0;
-  while (size-- > 0 && write(*buffer++) == 1) ++n;
-  return n;
-}
-
 // ---- SPI ----------------------------------------------------------------------------------
 SPIClass SPI(kSpi);
 

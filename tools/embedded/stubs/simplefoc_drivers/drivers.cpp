@@ -81,9 +81,9 @@ bool DRV8316Driver::getParity(uint16_t data) {
   for (int i = 0; i < 16; ++i) p = p != (((data >> i) & 1u) != 0);
   return p;
 }
-uint16_t DRV8316Driver::readSPI(uint8_t addr) {
-  uint16_t frame = static_cast<uint16_t>(0x8000u | ((addr & 0x3Fu) << 9));
-  if (getParity(frame)) frame = static_cast<uint16_t>(frame | 0x0100u);
+namespace {
+// One 16-bit DRV8316 SPI frame (R/W bit 15, address bits 14..9, parity bit 8, data 7..0).
+uint16_t drv8316_frame(SPIClass* spi, const SPISettings& settings, int cs, uint16_t frame) {
   digitalWrite(static_cast<uint32_t>(cs), LOW);
   spi->beginTransaction(settings);
   const uint16_t result = spi->transfer16(frame);
@@ -91,15 +91,17 @@ uint16_t DRV8316Driver::readSPI(uint8_t addr) {
   digitalWrite(static_cast<uint32_t>(cs), HIGH);
   return result;
 }
+}  // namespace
+
+uint16_t DRV8316Driver::readSPI(uint8_t addr) {
+  uint16_t frame = static_cast<uint16_t>(0x8000u | ((addr & 0x3Fu) << 9));
+  if (getParity(frame)) frame = static_cast<uint16_t>(frame | 0x0100u);
+  return drv8316_frame(spi, settings, cs, frame);
+}
 uint16_t DRV8316Driver::writeSPI(uint8_t addr, uint8_t data) {
   uint16_t frame = static_cast<uint16_t>(((addr & 0x3Fu) << 9) | data);
   if (getParity(frame)) frame = static_cast<uint16_t>(frame | 0x0100u);
-  digitalWrite(static_cast<uint32_t>(cs), LOW);
-  spi->beginTransaction(settings);
-  const uint16_t result = spi->transfer16(frame);
-  spi->endTransaction();
-  digitalWrite(static_cast<uint32_t>(cs), HIGH);
-  return result;
+  return drv8316_frame(spi, settings, cs, frame);
 }
 void DRV8316Driver::init(SPIClass* _spi) {
   spi = _spi;
