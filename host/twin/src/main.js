@@ -94,7 +94,8 @@ async function start() {
   relay.on('plan', (m) => { loadPlanJSON(m.plan); notify('new plan loaded'); });
   relay.on('replanned', (m) => notify(`re-planned: ${m.placements} placements`));
   relay.on('saved', (m) => notify(`saved ${m.name}`));
-  relay.on('error', (m) => notify(m.message, true));
+  // the relay's own errors carry `message`; a robot's refusal carries its Error body
+  relay.on('error', (m) => notify(m.message ?? `${m.robot}: ${m.error?.code ?? 'error'} (${m.error?.detail ?? ''})`, true));
   relay.connect();
 
   $('show-stairs').addEventListener('change', (e) => world.setStairsVisible(e.target.checked));

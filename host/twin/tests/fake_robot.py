@@ -294,6 +294,17 @@ class FakeRobot:
                         self.runner = asyncio.create_task(self.run_job())
                 elif kind == "command":
                     c = env.command
+                    running = self.runner is not None and not self.runner.done()
+                    refusal = None
+                    if c.kind in (m.COMMAND_PAUSE, m.COMMAND_ABORT) and not running:
+                        refusal = "nothing running"  # the master refuses these without a job
+                    elif c.kind == m.COMMAND_RESUME and (not running or self.paused.is_set()):
+                        refusal = "not paused or holding"
+                    if refusal:
+                        await self.send(
+                            error=m.Error(code=m.ERROR_BAD_STATE, ref_seq=env.seq, detail=refusal)
+                        )
+                        continue
                     if c.kind == m.COMMAND_PAUSE:
                         self.paused.clear()
                         self.mode = m.ROBOT_PAUSED

@@ -73,21 +73,32 @@ test('a job started from the page is mirrored to the end, with the realignment m
   assert.ok(shot.differ > 0.05, JSON.stringify(shot));
 });
 
+// Pause from inside the page the moment r1 reports `STEP_DONE` of the job the page started, so
+// the pause lands mid-job however slow the browser is driven (a pause clicked from the test, a
+// poll and a round trip later, once landed after r1 had finished its short job).
+const armPause = () => page.evaluate(() => { window.__pauseArmed = true; });
+
 test('pause, resume and abort from the page reach the robots', async () => {
+  await page.evaluate(() => window.twin.relay.on('step_event', (m) => {
+    const s = window.twin.live.state('r1');
+    if (window.__pauseArmed && m.robot === 'r1' && m.step_event.kind === 'STEP_DONE' && m.step_event.jobId === s.job) {
+      window.__pauseArmed = false;
+      document.getElementById('live-pause').click();
+    }
+  }));
+  await armPause();
   await page.click('#live-start');
-  await page.waitForFunction(() => window.twin.live.state('r1').mode === 'running' && window.twin.live.state('r1').lastDone < 10);
-  await page.click('#live-pause');
-  await page.waitForFunction(() => ['r1', 'r2'].every((id) => window.twin.live.state(id).mode === 'paused'), null, { timeout: 5000 }).catch(async (e) => {
+  await page.waitForFunction(() => ['r1', 'r2'].every((id) => window.twin.live.state(id).mode === 'paused'), null, { timeout: 20000 }).catch(async (e) => {
     throw new Error(`${e.message}; message: ${await page.textContent('#message')}; ${JSON.stringify(await page.evaluate(() => window.twin.live.summary()))}`);
   });
   const held = (await liveRobot('r1')).lastDone;
   await new Promise((r) => setTimeout(r, 800));
   assert.equal((await liveRobot('r1')).lastDone, held, 'no step finishes while paused');
+  await armPause(); // the next STEP_DONE after the resume pauses again
   await page.click('#live-resume');
-  await page.waitForFunction((h) => window.twin.live.state('r1').lastDone > h, held, { timeout: 60000 });
-  await page.click('#live-pause');
-  await page.waitForFunction(() => window.twin.live.state('r1').mode === 'paused');
+  await page.waitForFunction((h) => window.twin.live.state('r1').lastDone > h && window.twin.live.state('r1').mode === 'paused', held, { timeout: 30000 });
   await page.click('#live-abort');
-  await page.waitForFunction(() => window.twin.live.summary().events.some((e) => e.kind === 'fault' && e.text.includes('aborted')), null, { timeout: 5000 });
+  await page.waitForFunction(() => window.twin.live.summary().events.some((e) => e.kind === 'fault' && e.text.includes('aborted')), null, { timeout: 10000 });
+  assert.notEqual(await page.getAttribute('#message', 'class'), 'error', `a command was refused: ${await page.textContent('#message')}`);
   assert.deepEqual(errors, []);
 });
