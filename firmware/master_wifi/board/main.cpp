@@ -138,6 +138,7 @@ serial::StaticFrameDecoder<serial::kMaxPayload> serial_decoder;
 uint32_t last_poll_us = 0;
 uint32_t last_wifi_check_ms = 0;
 uint32_t provisions_seen = 0;
+bool ws_started = false;
 
 master::SessionConfig session_config(bool serial_link) {
   master::SessionConfig c;
@@ -158,6 +159,12 @@ void start_wifi() {
   WiFi.begin(config.wifi_ssid, config.wifi_password);
   MDNS.end();
   if (MDNS.begin(config.robot_id)) MDNS.addService("milabot", "tcp", MILABOT_WS_PORT);
+  // The server's socket needs the TCP/IP stack, which WiFi.mode() starts: listening before it
+  // (an unprovisioned robot) would assert in lwIP at boot. Once, on the first start.
+  if (!ws_started) {
+    ws_server.begin();
+    ws_started = true;
+  }
 }
 
 void on_ws_event(uint8_t num, WStype_t type, uint8_t* payload, size_t length) {
@@ -240,9 +247,8 @@ void setup() {
   Wire.setTimeOut(5);  // ms: a stuck bus fails the transfer instead of hanging the loop
   modules.scan();
 
-  start_wifi();
-  ws_server.begin();
   ws_server.onEvent(on_ws_event);
+  start_wifi();  // and the WebSocket server, once Wi-Fi runs
   serial_session->connect(serial_transport, millis());
   last_poll_us = micros();
 }
@@ -259,7 +265,7 @@ void loop() {
     serial_session->tick(now);
     hub.update();
   }
-  ws_server.loop();
+  if (ws_started) ws_server.loop();
   poll_serial(millis());
   apply_new_config();
   const uint32_t now = millis();
