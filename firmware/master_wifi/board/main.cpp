@@ -152,7 +152,7 @@ master::SessionConfig session_config(bool serial_link) {
 
 void start_wifi() {
   if (!configured) return;
-  // Arduino-ESP32 2.0.x applies the hostname when the station interface starts: set it first.
+  // Arduino-ESP32 2.0.x applies the hostname when the mode changes to STA: set it first.
   WiFi.setHostname(config.robot_id);
   WiFi.mode(WIFI_STA);
   WiFi.setAutoReconnect(true);
@@ -225,7 +225,9 @@ void apply_new_config() {
   interpreter.set_calibration(config.calibration);
   wifi_session->set_key(config.key, config.key_len);
   serial_session->set_key(config.key, config.key_len);
-  WiFi.disconnect(false);
+  // Wi-Fi off, then on again in start_wifi(): Arduino-ESP32 2.0.x applies a hostname only when
+  // the mode changes to STA (arduino-esp32 #7227), so a new ROBOT_ID needs the restart.
+  WiFi.disconnect(true);
   start_wifi();
 }
 
