@@ -79,3 +79,42 @@ def test_shared_stairs_use_fewer_stair_blocks_and_pass_simulate():
     assert 0 < shared.metrics["stairs_blocks"] < own.metrics["stairs_blocks"]
     stairs = {b.id for b in shared.plan.structure.blocks if b.role == 1}
     assert sorted(shared.plan.stair_removal_order) == sorted(stairs)
+    # the one stair is the candidate with the least walk, and every stair block lies in its lane
+    info = shared.metrics["shared_stair"]
+    assert info["side"] in ("-y", "+y", "-x", "+x") and own.metrics["shared_stair"] is None
+    walk = shared.metrics["stair_walk_voxels"]
+    assert walk["shared"] > 0 and walk["own"] > 0
+    axis = 0 if info["side"] in ("-y", "+y") else 1
+    lo, hi = info["lane"]
+    for b in shared.plan.structure.blocks:
+        if b.role == 1:
+            o = (b.origin.x, b.origin.y)[axis]
+            assert lo <= o < hi
+
+
+def test_shared_stair_minimises_the_walk():
+    from milabot.planner import plan as planmod
+
+    s = box_structure(8, 8, 4)
+    picked = []
+    orig = planmod._robot_walk
+
+    def spy(st, *a):
+        w = orig(st, *a)
+        picked.append((st.side, st.lane, w))
+        return w
+
+    planmod._robot_walk = spy
+    try:
+        res = make_plan(s, robots=2, carry=3, share_stairs=True)
+    finally:
+        planmod._robot_walk = orig
+    totals: dict = {}
+    for side, lane, w in picked[2:]:  # the first two are the own stairs' walks
+        totals[(side, tuple(lane))] = totals.get((side, tuple(lane)), 0.0) + w
+    assert len(totals) > 2
+    info = res.metrics["shared_stair"]
+    best = min(totals.values())
+    side = {v: k for k, v in planmod.SIDE_NAMES.items()}[info["side"]]
+    assert totals[(side, tuple(info["lane"]))] == best
+    assert simulate(res.plan, load_robot_model()).violations == []

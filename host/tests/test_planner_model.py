@@ -45,12 +45,12 @@ def test_bad_model_is_named(edit, message):
         parse_robot_model(data, "bad.json")
 
 
-def _random_world(seed):
+def _random_world(seed, size=22):
     m = load_robot_model()
-    w = World((22, 22, 8), m)
+    w = World((size, size, 8), m)
     rng = np.random.default_rng(seed)
-    for _ in range(40):
-        x, y = rng.integers(2, 18, 2)
+    for _ in range(40 * (size // 22) ** 2):
+        x, y = rng.integers(2, size - 4, 2)
         z = int(rng.integers(0, 4))
         ex, ey, ez = rng.integers(1, 4, 3)
         cells = np.array(
@@ -60,12 +60,13 @@ def _random_world(seed):
     return w, rng
 
 
-def test_vectorised_successors_match_the_reference_rules():
-    w, rng = _random_world(3)
+@pytest.mark.parametrize("size", [22, 44])  # 44: most poses take the flat-offset path
+def test_vectorised_successors_match_the_reference_rules(size):
+    w, rng = _random_world(3, size)
     ms = MoveSet(w)
     checked = 0
     for _ in range(20000):
-        a = (int(rng.integers(1, 22)), int(rng.integers(1, 22)), int(rng.integers(0, 7)))
+        a = (int(rng.integers(1, size)), int(rng.integers(1, size)), int(rng.integers(0, 7)))
         h, d, dz = int(rng.integers(0, 4)), int(rng.integers(2, 5)), int(rng.integers(-2, 3))
         b = (a[0] + DIRS[h][0] * d, a[1] + DIRS[h][1] * d, a[2] + dz)
         if not w.valid_stance(a, b):

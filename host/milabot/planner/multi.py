@@ -48,6 +48,7 @@ EXACT_BOUND = 1500
 # last trip's way out, bounded by LOCAL_BOUND expansions, before any search from home.
 LOCAL_SEEDS = 12
 LOCAL_BOUND = 1000
+LOCAL_WHOLE_ONLY = False
 # The direct search home is tried only from a foot this close (Manhattan voxels) to home's foot
 # B: from farther up, the way back along the trail is the one it finds anyway.
 DIRECT_HOME_NEAR = 20
@@ -137,6 +138,7 @@ class Scheduler:
         self.reused = 0  # trips whose way out reused the last trip's
         self._cols_cache: dict = {}
         self._iv_cache = None
+        self._cf_cache = None
 
     # --- setup -----------------------------------------------------------------------------
     def add_robot(self, run: RobotRun) -> None:
@@ -355,7 +357,8 @@ class Scheduler:
                     seeds.append((p, cost))
                     seed_at[p] = i
             res = None
-            if seeds and len(seeds) > LOCAL_SEEDS:
+            whole = seeds is not None and len(seeds) == len(r.last_out) - 1
+            if seeds and len(seeds) > LOCAL_SEEDS and (whole or not LOCAL_WHOLE_ONLY):
                 # Path reuse: the way out changes little between trips, so first search only
                 # from the last few poses of the last way out (still valid: checked above); the
                 # full search from home (with every seed) runs when that finds nothing cheaply.
@@ -495,41 +498,70 @@ class Scheduler:
             prev = act.pose
         return out
 
+    def _trip_static(self, r: RobotRun, acts: list[Action]):
+        """What a trip's conflict test needs that does not depend on its shift (computed once per
+        trip): per column its merged relative occupancy [(t0, t1, z0, z1)] (contiguous intervals
+        joined, levels widened: a little conservative, never less), the feet on blocks
+        [(t0, block)], and the drops [(t0, block, cell columns and levels)]."""
+        cached = self._cf_cache
+        if cached is not None and cached[0] is acts and cached[1] == r.pose:
+            return cached[2]
+        rel = self._intervals(acts, r.pose, 0.0)
+        cols_rel = _merge_cols(rel)
+        feet: dict[int, float] = {}
+        cb = self.cell_block
+        for t0, _t1, _cols, _pose, _kind, poses in rel:
+            for pz in poses:
+                for f in pz:
+                    if f[2] == 0:
+                        continue
+                    x, y, z = f[0], f[1], f[2] - 1
+                    for bid in {int(v) for v in cb[x - 1 : x + 1, y - 1 : y + 1, z].ravel()}:
+                        if bid >= 0 and (bid not in feet or t0 < feet[bid]):
+                            feet[bid] = t0
+        drops = []
+        for act in acts:
+            if act.kind == "place":
+                cells = self.a.cells[act.block]
+                drops.append((act.t0, act.block, [(int(c[0]), int(c[1]), int(c[2])) for c in cells]))
+        data = (cols_rel, sorted((t0, b) for b, t0 in feet.items()), drops)
+        self._cf_cache = (acts, r.pose, data)
+        return data
+
     def _conflicts(self, r: RobotRun, acts: list[Action], shift: float):
         """Cross-robot constraints the trip breaks at this shift: list of (needed shift, robot, its time)."""
         found = []
         base = r.t + shift
-        ivs = self._intervals(acts, r.pose, base)
-        for t0, t1, cols, _pose, _kind, poses in ivs:
-            for col, (z0, z1) in cols.items():
-                for o0, o1, oz0, oz1, orob in self.columns.get(col, ()):
-                    if orob == r.index or o1 <= t0 or o0 >= t1 or oz1 < z0 or oz0 > z1:
+        me = r.index
+        cols_rel, feet, drops = self._trip_static(r, acts)
+        columns = self.columns
+        for col, mine in cols_rel.items():
+            theirs = columns.get(col)
+            if not theirs:
+                continue
+            for o0, o1, oz0, oz1, orob in theirs:
+                if orob == me:
+                    continue
+                for t0, t1, z0, z1 in mine:
+                    t0 += base
+                    if o1 <= t0 or o0 >= t1 + base or oz1 < z0 or oz0 > z1:
                         continue
                     found.append((shift + (o1 - t0) + 1e-6, orob, o1))
-            # feet standing on blocks must stand on blocks already placed
-            for p in poses:
-                for f in p:
-                    if f[2] == 0:
-                        continue
-                    for c in ((f[0] - 1, f[1] - 1), (f[0], f[1] - 1), (f[0] - 1, f[1]), (f[0], f[1])):
-                        bid = int(self.cell_block[c[0], c[1], f[2] - 1])
-                        if bid < 0:
-                            continue
-                        te = self.place_end.get(bid)
-                        if te is not None and te > t0 and self.placed_by.get(bid) != r.index:
-                            found.append((shift + (te - t0) + 1e-6, self.placed_by[bid], te))
+        # feet standing on blocks must stand on blocks already placed
+        for t0, bid in feet:
+            te = self.place_end.get(bid)
+            if te is not None and te > t0 + base and self.placed_by.get(bid) != me:
+                found.append((shift + (te - t0 - base) + 1e-6, self.placed_by[bid], te))
         # blocks this trip drops: supports in before, no other robot in their cells afterwards
-        for act in acts:
-            if act.kind != "place":
-                continue
-            tp = act.t0 + base
-            for d in deps(self.a, act.block):
+        for t0, block, cells in drops:
+            tp = t0 + base
+            for d in deps(self.a, block):
                 te = self.place_end.get(d)
                 if te is not None and te > tp:
                     found.append((shift + (te - tp) + 1e-6, self.placed_by[d], te))
-            for c in self.a.cells[act.block]:
-                for _o0, o1, oz0, oz1, orob in self.columns.get((int(c[0]), int(c[1])), ()):
-                    if orob != r.index and o1 > tp and oz0 <= c[2] <= oz1:
+            for cx, cy, cz in cells:
+                for _o0, o1, oz0, oz1, orob in columns.get((cx, cy), ()):
+                    if orob != me and o1 > tp and oz0 <= cz <= oz1:
                         if o1 == INF:
                             return None  # a robot parked there for good: delay cannot help
                         found.append((shift + (o1 - tp) + 1e-6, orob, o1))
@@ -626,9 +658,9 @@ class Scheduler:
                 else:
                     r.placed += 1
         if len(self.robots) > 1:
-            for t0, t1, cols, _p, _k, _ps in ivs:
-                for col, (z0, z1) in cols.items():
-                    self.columns.setdefault(col, []).append((t0, t1, z0, z1, r.index))
+            for col, spans in _merge_cols(ivs).items():
+                lst = self.columns.setdefault(col, [])
+                lst.extend((t0, t1, z0, z1, r.index) for t0, t1, z0, z1 in spans)
             # waiting at home before the trip (between trips) also occupies the home columns
             for col in self.home_cols[r.index]:
                 self.columns.setdefault(col, []).append(
@@ -807,6 +839,29 @@ class Scheduler:
     def _rendezvous(self, r: RobotRun, syncs: list[tuple[int, float]]) -> float:
         """When the last of the trip's tokens releases."""
         return self._plan_syncs(r, syncs)[1]
+
+
+def _merge_cols(ivs) -> dict[tuple[int, int], list[tuple[float, float, int, int]]]:
+    """Per column, the intervals of `ivs` (from _intervals/_intervals_rel) that cover it, contiguous
+    ones joined into one with the union of their levels."""
+    out: dict[tuple[int, int], list[list]] = {}
+    for t0, t1, cols, _pose, _kind, _poses in ivs:
+        for col, (z0, z1) in cols.items():
+            spans = out.get(col)
+            if spans is None:
+                out[col] = [[t0, t1, z0, z1]]
+                continue
+            last = spans[-1]
+            if t0 <= last[1] + 1e-9:
+                if t1 > last[1]:
+                    last[1] = t1
+                if z0 < last[2]:
+                    last[2] = z0
+                if z1 > last[3]:
+                    last[3] = z1
+            else:
+                spans.append([t0, t1, z0, z1])
+    return {col: [tuple(s) for s in spans] for col, spans in out.items()}
 
 
 def pick_time(model: RobotModel, n: int) -> float:

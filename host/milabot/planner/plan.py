@@ -279,6 +279,20 @@ def make_plan(
                 robot_blocks[owner_of[m]].remove(m)
                 robot_blocks[keep].append(m)
                 owner_of[m] = keep
+    shared_stair = None
+    stair_walk = {
+        "own": _stair_walk(stairs, list(range(robots)), robot_feed, wfeeds, robot_blocks, a, margin, nx, ny)
+    }
+    if share_stairs:
+        shared_stair, stair_walk["shared"] = _choose_shared_stair(
+            stairs, robot_feed, wfeeds, robot_blocks, a, margin, nx, ny, max_top
+        )
+        stair_cols = {
+            (x, y)
+            for x0, x1, y0, y1 in shared_stair.footprint(max_top)
+            for x in range(x0, x1)
+            for y in range(y0, y1)
+        }
     avoid = set(stair_cols)
     avoid |= {
         (x, y)
@@ -300,7 +314,7 @@ def make_plan(
                     "on the floor beside the structure"
                 )
         avoid |= {(c[0], c[1]) for c in body_cells(home[0], home[1], model.foot_clearance)}
-        st = stairs[0] if share_stairs else stairs[fi]
+        st = shared_stair if share_stairs else stairs[fi]
         rid = f"r{r + 1}"
         st.users.append(rid)
         feeds[fi].robots.append(rid)
@@ -371,6 +385,12 @@ def make_plan(
         "heuristic": heuristic,
         "searches": dict(sched.searches),
         "paths_reused": sched.reused,
+        "shared_stair": (
+            None
+            if shared_stair is None
+            else {"side": SIDE_NAMES[shared_stair.side], "lane": list(shared_stair.lane)}
+        ),
+        "stair_walk_voxels": stair_walk,
         "infeasible": [{"block": bid, "reason": why} for bid, why in sorted(infeasible.items())],
     }
     m = plan.metrics
@@ -383,6 +403,92 @@ def make_plan(
     m.seconds = seconds
     m.bound_hit = sched.bound_hit
     return PlanResult(plan, metrics, metrics["infeasible"])
+
+
+SIDE_NAMES = {(1, -1): "-y", (1, 1): "+y", (0, -1): "-x", (0, 1): "+x"}
+
+
+def _around(p: tuple[float, float], q: tuple[float, float], box: tuple[int, int, int, int]) -> float:
+    """Floor walk (voxels) from p to q outside the footprint box (x0, x1, y0, y1): Manhattan, or
+    around the box when p and q are on opposite sides of it."""
+    x0, x1, y0, y1 = box
+    d = abs(p[0] - q[0]) + abs(p[1] - q[1])
+    for i, (lo, hi) in ((1, (y0, y1)), (0, (x0, x1))):
+        j = 1 - i
+        a, b = p[i], q[i]
+        if (a < lo and b > hi) or (b < lo and a > hi):
+            plo, phi = (x0, x1) if j == 0 else (y0, y1)
+            if plo <= p[j] <= phi and plo <= q[j] <= phi:
+                left = min(plo - 1, p[j], q[j])
+                right = max(phi + 1, p[j], q[j])
+                d = abs(a - b) + min(p[j] + q[j] - 2 * left, 2 * right - p[j] - q[j])
+    return float(d)
+
+
+def _stair_points(st: Stair, top: int) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(foot, seam): the floor point where the stair starts (its outer end at `top`) and the middle
+    of its top step against the face."""
+    axis, sign = st.side
+    mid = (st.lane[0] + st.lane[1]) / 2.0
+    length = 2 * st.steps_for(top)
+    along_foot = st.face - length - 1 if sign < 0 else st.face + length + 1
+    if axis == 1:
+        return (mid, float(along_foot)), (mid, float(st.face))
+    return (float(along_foot), mid), (float(st.face), mid)
+
+
+def _robot_walk(st: Stair, feed, blocks: list[int], a, box, top: int) -> float:
+    """Voxels one robot walks to use stair `st`: from its feed round to the stair's foot on the
+    floor, and from the stair's top across the structure to the middle of its blocks."""
+    foot, seam = _stair_points(st, top)
+    walk = _around((feed[0] + 0.5, feed[1] + 0.5), foot, box)
+    if blocks:
+        cen = np.mean([a.cells[b][:, :2].mean(axis=0) + 0.5 for b in blocks], axis=0)
+        walk += abs(cen[0] - seam[0]) + abs(cen[1] - seam[1])
+    return walk
+
+
+def _stair_walk(stairs, users, robot_feed, wfeeds, robot_blocks, a, margin, nx, ny, stair=None) -> float:
+    box = (margin, margin + nx, margin, margin + ny)
+    total = 0.0
+    for r in users:
+        st = stair if stair is not None else stairs[robot_feed[r]]
+        total += _robot_walk(st, wfeeds[robot_feed[r]], robot_blocks[r], a, box, st.max_top)
+    return round(float(total), 1)
+
+
+def _choose_shared_stair(stairs, robot_feed, wfeeds, robot_blocks, a, margin, nx, ny, max_top):
+    """--share-stairs: the one stair every robot uses, chosen to minimise the robots' total walk
+    (feed round to the stair's foot, stair top across to their blocks; the longest walk breaks
+    ties). Candidates: every robot's own stair, and a lane at the middle and both ends of every
+    side that keeps 2 voxels from every feed (room for the robots' homes)."""
+    box = (margin, margin + nx, margin, margin + ny)
+    cands = [stairs[fi] for fi in sorted(set(robot_feed))]
+    for axis, sign in feedmod.SIDES:
+        length = nx if axis == 1 else ny
+        w = min(feedmod.LANE_WIDTH, length)
+        face = margin if sign < 0 else margin + (ny if axis == 1 else nx)
+        for lo in sorted({0, (length - w) // 2, length - w}):
+            st = Stair(0, (axis, sign), face, (lo + margin, lo + w + margin), max_top)
+            near = False
+            for x0, x1, y0, y1 in st.footprint(max_top):
+                for fx, fy in wfeeds:
+                    if x0 - 2 <= fx < x1 + 2 and y0 - 2 <= fy < y1 + 2:
+                        near = True
+            if not near and all((c.side, c.lane) != (st.side, st.lane) for c in cands):
+                cands.append(st)
+    best = None
+    for n, st in enumerate(cands):
+        walks = [
+            _robot_walk(st, wfeeds[robot_feed[r]], robot_blocks[r], a, box, max_top)
+            for r in range(len(robot_feed))
+        ]
+        key = (round(sum(walks), 6), max(walks), n)
+        if best is None or key < best[0]:
+            best = (key, st, sum(walks))
+    chosen = best[1]
+    chosen.id = 1
+    return chosen, round(float(best[2]), 1)
 
 
 def _side_and_lane(f: feedmod.Feed, nx: int, ny: int) -> tuple[int, tuple[int, int]]:
