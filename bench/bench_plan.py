@@ -21,7 +21,15 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 
 
-def _case(kind: str, arg: str, robots: int, carry: int, heuristic: str, queue) -> None:
+def _case(
+    kind: str,
+    arg: str,
+    robots: int,
+    carry: int,
+    heuristic: str,
+    queue,
+    share: bool = False,
+) -> None:
     import psutil
     from milabot.planner import make_plan
     from milabot.planner.boxes import box_structure
@@ -32,6 +40,13 @@ def _case(kind: str, arg: str, robots: int, carry: int, heuristic: str, queue) -
         if kind == "cube":
             n = int(arg)
             structure = box_structure(n, n, n)
+        elif kind == "shape":  # milabot.shapes.<arg>(), voxelized at 65 mm and blocked
+            from milabot import shapes
+            from milabot.blocking import block_structure
+            from milabot.voxel import voxelize
+
+            grid, _ = voxelize(getattr(shapes, arg)(), pitch_mm=65.0)
+            structure = block_structure(grid, pattern="hierarchical")
         else:
             from milabot.blocking import block_structure
             from milabot.meshio import load_mesh
@@ -40,7 +55,13 @@ def _case(kind: str, arg: str, robots: int, carry: int, heuristic: str, queue) -
             grid, _ = voxelize(load_mesh(arg), pitch_mm=65.0)
             structure = block_structure(grid)
         t0 = time.perf_counter()
-        res = make_plan(structure, robots=robots, carry=carry, heuristic=heuristic)
+        res = make_plan(
+            structure,
+            robots=robots,
+            carry=carry,
+            heuristic=heuristic,
+            share_stairs=share,
+        )
         seconds = time.perf_counter() - t0
         rep = simulate(res.plan, load_robot_model())
         m = res.metrics
@@ -64,10 +85,10 @@ def _case(kind: str, arg: str, robots: int, carry: int, heuristic: str, queue) -
         queue.put({"error": f"{type(error).__name__}: {error}"})
 
 
-def run_case(kind, arg, robots, carry, timeout, heuristic="field"):
+def run_case(kind, arg, robots, carry, timeout, heuristic="field", share=False):
     ctx = mp.get_context("spawn")
     q = ctx.Queue()
-    p = ctx.Process(target=_case, args=(kind, arg, robots, carry, heuristic, q))
+    p = ctx.Process(target=_case, args=(kind, arg, robots, carry, heuristic, q, share))
     p.start()
     p.join(timeout)
     if p.is_alive():
@@ -90,6 +111,14 @@ def main() -> int:
     )
     ap.add_argument("--no-meshes", action="store_true")
     ap.add_argument(
+        "--shapes",
+        default="bench",
+        help="milabot.shapes planned with 2 robots (default bench)",
+    )
+    ap.add_argument(
+        "--share-stairs", action="store_true", help="plan with one shared stair"
+    )
+    ap.add_argument(
         "--heuristic",
         default="field",
         choices=("field", "manhattan"),
@@ -105,6 +134,7 @@ def main() -> int:
         if s
         for r in map(int, args.robots.split(","))
     ]
+    cases += [("shape", s, 2) for s in args.shapes.split(",") if s]
     folder = Path(args.meshes)
     if not args.no_meshes:
         if folder.is_dir():
@@ -120,8 +150,22 @@ def main() -> int:
         f"{'placed':>6} {'stairs':>6} {'infeas':>6} {'viol':>5} {'field/searches':>14} {'reused':>6}"
     )
     for kind, arg, robots in cases:
-        name = f"cube {arg}" if kind == "cube" else Path(arg).stem
-        r = run_case(kind, arg, robots, args.carry, args.timeout, args.heuristic)
+        name = (
+            f"cube {arg}"
+            if kind == "cube"
+            else arg
+            if kind == "shape"
+            else Path(arg).stem
+        )
+        r = run_case(
+            kind,
+            arg,
+            robots,
+            args.carry,
+            args.timeout,
+            args.heuristic,
+            args.share_stairs,
+        )
         if "error" in r:
             print(f"{name:>22} {robots:>6} {r['error']}")
         else:

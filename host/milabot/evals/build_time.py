@@ -3,7 +3,10 @@
 
 Every point is a full plan (milabot.planner.make_plan, carrying 3 4x2x2 blocks a trip by
 default) checked by the simulator; the table prints makespan, placements, stair blocks, trips
-and the planning time.
+and the planning time. With shared stairs the one stair is the one that minimises the robots'
+walk (docs/planner.md); the table prints that walk (voxels: feed round to the stair's foot, stair
+top across to the robot's blocks, summed over robots) for the robots' own stairs and for the
+shared one, and the side the shared one stands on.
 """
 
 from __future__ import annotations
@@ -61,6 +64,9 @@ def table(sizes, robot_counts, carry: int) -> list[dict]:
                         "violations": len(rep.violations),
                         "infeasible": len(m["infeasible"]),
                         "plan_seconds": m["seconds"],
+                        "stair": m["shared_stair"]["side"] if m["shared_stair"] else "own",
+                        "walk_own": m["stair_walk_voxels"]["own"],
+                        "walk_shared": m["stair_walk_voxels"].get("shared"),
                     }
                 )
     return rows
@@ -77,13 +83,14 @@ def run(args) -> int:
     rows = table(sizes, counts, args.carry)
     print(
         f"{'size':>4} {'robots':>6} {'stairs':>7} {'makespan h':>10} {'placed':>6} {'stair blk':>9} "
-        f"{'trips':>5} {'viol':>4} {'plan s':>7}"
+        f"{'trips':>5} {'viol':>4} {'plan s':>7} {'walk own':>8} {'walk shared':>11}"
     )
     for r in rows:
         print(
             f"{r['size']:>4} {r['robots']:>6} {'shared' if r['shared_stairs'] else 'own':>7} "
             f"{r['makespan_s'] / 3600:>10.2f} {r['placements']:>6} {r['stairs_blocks']:>9} {r['trips']:>5} "
-            f"{r['violations']:>4} {r['plan_seconds']:>7.1f}"
+            f"{r['violations']:>4} {r['plan_seconds']:>7.1f} {r['walk_own']:>8.0f} "
+            + (f"{r['walk_shared']:>8.0f} {r['stair']:>2}" if r["walk_shared"] is not None else f"{'-':>11}")
         )
     fig, ax = plt.subplots(figsize=(6, 4))
     for robots in counts:
