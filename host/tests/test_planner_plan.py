@@ -207,3 +207,19 @@ def test_simulate_catches_a_broken_plan(tmp_path, capsys):
     save_plan(plan, path)
     assert main(["simulate", str(path)]) == 1
     assert "robot r1 step" in capsys.readouterr().out
+
+
+def test_a_plate_beside_a_taller_block_is_a_cantilever_and_floating_blocks_name_their_support():
+    from test_planner_cases import structure_from_blocks
+
+    from milabot.planner.sequence import analyse
+
+    # a 2-high block on the floor and a 1-high plate beside its upper level (the arch's steps)
+    s = structure_from_blocks((4, 4, 2), [("4x2x2", (0, 0, 0), 1), ("2x4", (0, 2, 1), 1)])
+    a = analyse(s)
+    assert a.infeasible == {} and a.depth[2] == 1
+    res = checked(s, robots=1, carry=1)
+    assert res.infeasible == []
+    # the floating block of floating(): the support it would need under it
+    a = analyse(floating())
+    assert "temporary support 4 voxels high from level 0" in a.infeasible[2]

@@ -64,6 +64,7 @@ class World:
         # Change stamps of 8x8-vertex tiles: caches keyed by a region check them (astar.MoveSet).
         self.tile = 8
         self.tile_ver = np.zeros(((nx + 1) // self.tile + 1, (ny + 1) // self.tile + 1), dtype=np.int64)
+        self._tiles = self.tile_ver.tolist()  # the same stamps as lists: `stamp` reads a few of them
         self._update(0, nx + 1, 0, ny + 1)
 
     # --- updates ---------------------------------------------------------------------------
@@ -88,16 +89,22 @@ class World:
         self.by[x0:x1, y0 : y1 + 1, :] = cf[:-1, :] & cf[1:, :]
         self.version += 1
         t = self.tile
-        self.tile_ver[max(x0 - 1, 0) // t : x1 // t + 1, max(y0 - 1, 0) // t : y1 // t + 1] = self.version
+        tx0, tx1 = max(x0 - 1, 0) // t, x1 // t + 1
+        ty0, ty1 = max(y0 - 1, 0) // t, y1 // t + 1
+        self.tile_ver[tx0:tx1, ty0:ty1] = self.version
+        for row in self._tiles[tx0:tx1]:
+            row[ty0:ty1] = [self.version] * len(row[ty0:ty1])
 
     def stamp(self, x0: int, x1: int, y0: int, y1: int) -> int:
         """Latest change stamp of the tiles covering vertices x0..x1, y0..y1."""
         t = self.tile
-        return int(
-            self.tile_ver[max(x0, 0) // t : max(x1, 0) // t + 1, max(y0, 0) // t : max(y1, 0) // t + 1].max(
-                initial=0
-            )
-        )
+        ty0, ty1 = max(y0, 0) // t, max(y1, 0) // t + 1
+        best = 0
+        for row in self._tiles[max(x0, 0) // t : max(x1, 0) // t + 1]:
+            for v in row[ty0:ty1]:
+                if v > best:
+                    best = v
+        return best
 
     def _touch(self, cells: np.ndarray) -> None:
         lo, hi = cells.min(axis=0), cells.max(axis=0)

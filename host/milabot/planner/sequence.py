@@ -90,6 +90,15 @@ def _supports(a: Analysis) -> None:
                 a.depth[i] = 0
                 reached.add(i)
                 queue.append(i)
+        # Blocks of mixed heights: a block with nothing below is held by a supported block of a
+        # lower layer beside it whose levels it shares (a plate beside a 2-high block), one out.
+        for i in layer:
+            if i in reached or a.rests_on[i]:
+                continue
+            if any(n in reached and a.depth.get(n) == 0 and a.blocks[n].origin[2] < z for n in a.lateral[i]):
+                a.depth[i] = 1
+                reached.add(i)
+                queue.append(i)
         while queue:
             i = queue.popleft()
             for n in a.lateral[i]:
@@ -106,7 +115,9 @@ def _supports(a: Analysis) -> None:
             if below and not (below & reached):
                 a.infeasible[i] = f"rests only on blocks that cannot be built ({sorted(below)[0]})"
             else:
-                a.infeasible[i] = "floating: nothing below it and no supported block beside it"
+                a.infeasible[i] = (
+                    "floating: nothing below it and no supported block beside it" + _support_hint(a, i)
+                )
     # An overhang one block out from a supported block (depth 1) is a cantilever: it holds alone.
     # Deeper overhangs hold only as part of a bridge: a run of deep blocks (depth >= 2) whose
     # chain touches two or more holding blocks (depth 0 or 1) around it holds once the whole run
@@ -147,6 +158,21 @@ def _supports(a: Analysis) -> None:
                 a.infeasible[j] = (
                     f"overhang {a.depth[j]} blocks out from any support (at most 1, or a bridge)"
                 )
+
+
+def _support_hint(a: Analysis, bid: int) -> str:
+    """Where a temporary support would have to go under a block nothing holds: the gap below its
+    bottom (down to the structure's nearest cell under it, or the floor)."""
+    c = a.cells[bid]
+    z0 = int(c[:, 2].min())
+    if a.owner is None or z0 == 0:
+        return ""
+    bottom = c[c[:, 2] == z0]
+    col = a.owner[bottom[:, 0], bottom[:, 1], :z0]  # (cells, levels below)
+    filled = col >= 0
+    tops = [int(np.nonzero(f)[0].max()) + 1 if f.any() else 0 for f in filled]
+    base = max(tops)
+    return f" (a temporary support {z0 - base} voxels high from level {base} would hold it)"
 
 
 def supported_now(a: Analysis, bid: int, placed: set[int]) -> bool:
