@@ -334,13 +334,17 @@ class HopField:
         idx = np.full(st.shape, -1, dtype=np.int64)
         idx[nodes[:, 0], nodes[:, 1], nodes[:, 2]] = np.arange(n)
         offs, cost = moves.hop_offsets()
-        t = nodes[:, None, :] + offs[None, :, :]
-        ok = (t >= 0).all(axis=2) & (t[..., 0] < sx) & (t[..., 1] < sy) & (t[..., 2] < sz)
-        src, k = np.nonzero(ok)
-        tt = t[src, k]
-        dst = idx[tt[:, 0], tt[:, 1], tt[:, 2]]
-        keep = dst >= 0
-        graph = csr_matrix((cost[k[keep]], (src[keep], dst[keep])), shape=(n, n))
+        # Edges by flat index into an index grid padded by the largest displacement (so no
+        # bounds test per edge): padding cells hold -1, like vertices one cannot stand on.
+        pad = np.abs(offs).max(axis=0)
+        padded = np.full((sx + 2 * pad[0], sy + 2 * pad[1], sz + 2 * pad[2]), -1, dtype=np.int64)
+        padded[pad[0] : pad[0] + sx, pad[1] : pad[1] + sy, pad[2] : pad[2] + sz] = idx
+        psy, psz = padded.shape[1], padded.shape[2]
+        flat_nodes = ((nodes[:, 0] + pad[0]) * psy + nodes[:, 1] + pad[1]) * psz + nodes[:, 2] + pad[2]
+        flat_offs = (offs[:, 0] * psy + offs[:, 1]) * psz + offs[:, 2]
+        dst = padded.ravel()[flat_nodes[:, None] + flat_offs[None, :]]
+        src, k = np.nonzero(dst >= 0)
+        graph = csr_matrix((cost[k], (src, dst[src, k])), shape=(n, n))
         cheb = int(np.abs(offs[:, :2]).max())
         self.tmin = float(cost.min())
         # swings from each vertex to the nearest window side that opens onto more world
