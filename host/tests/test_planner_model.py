@@ -107,3 +107,34 @@ def test_body_cells_cover_both_feet_and_the_span():
     cells = body_cells((2, 2, 0), (6, 2, 0), 2)
     xs = {c[0] for c in cells}
     assert xs == {1, 2, 3, 4, 5, 6}
+
+
+def test_search_proves_an_unreachable_goal_instead_of_exhausting_the_world():
+    m = load_robot_model()
+    w = World((40, 40, 10), m)
+    ms = MoveSet(w)
+    # a pillar 6 high: its top is a stand-able patch no swing (at most 2 up) can reach
+    w.solidify(np.array([[i, j, k] for i in (20, 21) for j in (20, 21) for k in range(6)]))
+    top = (21, 21, 6)
+    assert w.can_stand(top)
+    start = ((2, 4, 0), (4, 4, 0))
+
+    def goal(p):
+        return p[1] == top
+
+    full = search(ms, start, goal, (21.0, 21.0, 6.0), 0.0)
+    fast = search(ms, start, goal, (21.0, 21.0, 6.0), 0.0, prove_after=50, feet_goal=lambda: (None, {top}))
+    assert full.path is None and fast.path is None and fast.proved and not full.proved
+    assert fast.expanded == 50 < full.expanded
+    # a reachable goal is not cut short by the check
+    near = (30, 4, 0)
+    res = search(
+        ms,
+        start,
+        lambda p: p[1] == near,
+        (30.0, 4.0, 0.0),
+        0.0,
+        prove_after=2,
+        feet_goal=lambda: (None, {near}),
+    )
+    assert res.path is not None and not res.proved

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
+from scipy.sparse.csgraph import connected_components, dijkstra
 
 from .poses import DIRS, Pose, Vec, World, axis_of
 from .timing import move_cost_s
@@ -40,6 +40,10 @@ FIELD_AFTER = 100
 FIELD_WEIGHT = 1.6
 # The field's window: the box of the start feet, seeds and goal feet, this many vertices wider.
 FIELD_MARGIN = 12
+# A search with foot goals that has expanded this many states checks, once, whether foot B can
+# reach a goal vertex at all (MoveSet.components): when not, it stops (unreachable, proved) rather
+# than exhausting every pose (Arche's far leg: 166k expansions a block).
+PROVE_AFTER = 20_000
 
 
 @dataclass
@@ -58,6 +62,7 @@ class SearchResult:
     cost_s: float = 0.0
     seed: Pose | None = None  # which start the path leaves from (see `seeds`)
     heuristic: str = "manhattan"  # "manhattan", or "field" when the hop field took over
+    proved: bool = False  # no path: foot B cannot reach any goal vertex (MoveSet.components)
 
 
 def _rot(d: tuple[int, int], sign: int) -> tuple[int, int]:
@@ -137,6 +142,45 @@ class MoveSet:
         nh = np.array([r[4] for r in rows], dtype=np.int64)
         sp = np.array([r[5] for r in rows], dtype=np.int64)
         return off, kinds, cost, nh, sp
+
+    def components(self) -> np.ndarray:
+        """Connected-component label of every vertex of the world's stand grid (flat, -1 where no
+        foot can stand) under the swing displacements of `hop_offsets`: a relaxation (stance and
+        body ignored), so vertices with different labels are never joined by any path. Cached
+        until the world changes."""
+        w = self.world
+        got = getattr(self, "_comp", None)
+        if got is not None and got[0] == w.version:
+            return got[1]
+        st = w.stand
+        sx, sy, sz = st.shape
+        nodes = np.argwhere(st)
+        n = len(nodes)
+        offs, cost = self.hop_offsets()
+        pad = np.abs(offs).max(axis=0)
+        padded = np.full((sx + 2 * pad[0], sy + 2 * pad[1], sz + 2 * pad[2]), -1, dtype=np.int64)
+        padded[pad[0] + nodes[:, 0], pad[1] + nodes[:, 1], pad[2] + nodes[:, 2]] = np.arange(n)
+        psy, psz = padded.shape[1], padded.shape[2]
+        flat_nodes = ((nodes[:, 0] + pad[0]) * psy + nodes[:, 1] + pad[1]) * psz + nodes[:, 2] + pad[2]
+        flat_offs = (offs[:, 0] * psy + offs[:, 1]) * psz + offs[:, 2]
+        labels = np.full(sx * sy * sz, -1, dtype=np.int64)
+        if n:
+            dst = padded.ravel()[flat_nodes[:, None] + flat_offs[None, :]]
+            src, k = np.nonzero(dst >= 0)
+            graph = csr_matrix((np.ones(len(src)), (src, dst[src, k])), shape=(n, n))
+            _, lab = connected_components(graph, directed=False)
+            labels[(nodes[:, 0] * sy + nodes[:, 1]) * sz + nodes[:, 2]] = lab
+        self._comp = (w.version, labels)
+        return labels
+
+    def reachable_vertex(self, frm: list[Vec], goals: set[Vec]) -> bool:
+        """Whether a foot on any of `frm` could ever swing onto any of `goals` (see components)."""
+        labels = self.components()
+        _, sy, sz = self.world.stand.shape
+        have = {int(labels[(x * sy + y) * sz + z]) for x, y, z in frm}
+        have.discard(-1)
+        w = self.world
+        return any(w.can_stand(g) and int(labels[(g[0] * sy + g[1]) * sz + g[2]]) in have for g in goals)
 
     def hop_offsets(self) -> tuple[np.ndarray, np.ndarray]:
         """Every displacement one move gives its swing foot (either sign), as an (n, 3) array, and
@@ -417,6 +461,7 @@ def search(
     feet_goal: Callable[[], tuple[set[Vec] | None, set[Vec]]] | None = None,
     field_after: int = FIELD_AFTER,
     field_weight: float = FIELD_WEIGHT,
+    prove_after: int = PROVE_AFTER,
 ) -> SearchResult:
     """Cheapest move sequence from `start` to a pose with is_goal(pose).
 
@@ -484,6 +529,11 @@ def search(
         if expanded >= bound:
             return SearchResult(None, expanded, bound_hit=True)
         rekey = False
+        if feet_goal is not None and expanded == prove_after:
+            # Can foot B reach a goal vertex at all? If not, no pose sequence can: stop here.
+            feet_b = [start[1]] + [q[1] for q, _ in (seeds or ())]
+            if not moves.reachable_vertex(feet_b, feet_goal()[1]):
+                return SearchResult(None, expanded, heuristic="field" if field else "manhattan", proved=True)
         if feet_goal is not None and field is None and expanded >= field_after:
             # The hop field takes over (computed once, on the world as it is now).
             goal_a, goal_b = feet_goal()

@@ -389,6 +389,8 @@ class Scheduler:
                 res.path = [(mv, p) for p, mv in r.last_out[1 : j + 1]] + res.path
             if res.path is None:
                 why = "no stance within reach of it" if not res.bound_hit else "search bound hit"
+                if res.proved:
+                    why = "no stance within reach of it that foot B can get to on what is built"
                 return fail(bid, f"unreachable: {why} ({res.expanded} states expanded)", res.bound_hit)
             walk(res.path)
             place(k, bid)
