@@ -40,6 +40,7 @@ def table(size: int, types) -> list[dict]:
                     "trips": m["trips"],
                     "throughput_mm3_per_min": m["throughput_mm3_per_min"],
                     "violations": len(rep.violations),
+                    "infeasible": len(m["infeasible"]),
                     "plan_seconds": m["seconds"],
                 }
             )
@@ -59,7 +60,8 @@ def run(args) -> int:
     types = [t for t in args.types.split(",") if t]
     rows = table(args.size, types)
     print(
-        f"{'type':>6} {'carry':>5} {'makespan h':>10} {'placed':>6} {'trips':>5} {'mm3/min':>12} {'viol':>4}"
+        f"{'type':>6} {'carry':>5} {'makespan h':>10} {'placed':>6} {'trips':>5} {'mm3/min':>12} "
+        f"{'viol':>4} {'infeas':>6}"
     )
     for r in rows:
         print(
