@@ -223,3 +223,12 @@ def test_a_plate_beside_a_taller_block_is_a_cantilever_and_floating_blocks_name_
     # the floating block of floating(): the support it would need under it
     a = analyse(floating())
     assert "temporary support 4 voxels high from level 0" in a.infeasible[2]
+
+
+def test_eval_carrying_prints_its_table(tmp_path, capsys):
+    assert (
+        main(["eval", "carrying", "--size", "4", "--types", "4x2x2", "--out", str(tmp_path / "c.png")]) == 0
+    )
+    out = capsys.readouterr().out
+    assert "infeas" in out and (tmp_path / "c.png").exists()
+    assert len([line for line in out.splitlines() if line.strip().startswith("4x2x2")]) == 3
