@@ -61,7 +61,7 @@ def assert_safe(plan, rec):
         assert r["modules_found"] == 10
         assert not r["fallen"]
         if r["mode"] != "IDLE":  # stopped early: it holds, hanging on its gripped foot (a fault
-            # in mid-swing closes the swinging foot in the air, where it grips nothing)
+            # in mid-swing holds the swinging foot open in the air: docs/master.md)
             assert r["mode"] in ("FAULT", "HOLDING", "PAUSED"), r["mode"]
             assert any(f["attached"] for f in r["feet"]), r["feet"]
     return cmp
@@ -83,14 +83,15 @@ def test_a_bad_world_file_is_one_clear_error(tmp_path):
             pass
 
 
-def test_cube_with_one_robot_places_its_blocks_in_order(cube_plan, tmp_path):
+def test_cube_with_one_robot_is_built_as_planned(cube_plan, tmp_path):
     rec = run(cube_plan, tmp_path)
     cmp = assert_safe(cube_plan, rec)
-    assert cmp["placed"] >= 1
-    if not cmp["matches"]:
-        pytest.xfail(
-            f"cube not complete: placed {cmp['placed']} of {cmp['planned']} (robot: {rec['errors']})"
-        )
+    assert rec["errors"] == {r.id: "" for r in cube_plan.robots}, rec["errors"]
+    assert cmp["matches"], cmp  # all four 4x2x2 placed once, where and how the plan says
+    assert cmp["placed"] == cmp["planned"] == 4
+    robot = rec["state"]["robots"][0]
+    assert robot["mode"] == "IDLE", robot["mode"]
+    assert all(f["attached"] for f in robot["feet"])
 
 
 def test_cube_with_bus_faults_and_dropped_connections_holds_or_completes(cube_plan, tmp_path):

@@ -140,6 +140,10 @@ TEST(Interpreter, CarrierStompSyncAndHomeSteps) {
       drop.x = (static_cast<float>(cell.x) + 0.5f) * g.pitch_m;
       drop.y = (static_cast<float>(cell.y) + 0.5f) * g.pitch_m;
       drop.z = (static_cast<float>(cell.z) + 1.5f) * g.pitch_m;
+      // Leg A's yaw joint stays still on the swing (its foot turns with the chain, which
+      // swivels on foot B's yaw joint): its sole faces foot B.
+      EXPECT_NEAR(rig.interpreter_.setpoint().q[master::kYawA], 0.0f, 1e-3f);
+      drop.yaw = atan2f(-drop.y, 2 * g.pitch_m - drop.x);
       master::FootFrame fb;
       master::forward(g, drop, rig.interpreter_.setpoint(), &fb);
       EXPECT_NEAR(fb.x, 2 * g.pitch_m, 2e-3f);
@@ -204,6 +208,8 @@ TEST(Interpreter, PlaceWithSizeAimsAtTheFootprintCentre) {
         drop.x = c.x * g.pitch_m;
         drop.y = c.y * g.pitch_m;
         drop.z = c.z * g.pitch_m;
+        EXPECT_NEAR(rig.interpreter_.setpoint().q[master::kYawA], 0.0f, 1e-3f);
+        drop.yaw = atan2f(-drop.y, 2 * g.pitch_m - drop.x);
         master::FootFrame fb;
         master::forward(g, drop, rig.interpreter_.setpoint(), &fb);
         EXPECT_NEAR(fb.x, 2 * g.pitch_m, 2e-3f);
@@ -367,8 +373,12 @@ TEST(Interpreter, RealignmentIsBoundedThenFaultsAndHolds) {
   EXPECT_EQ(rig.events.back().reason, milabot_v1_FailReason_FAIL_TRACKING);
   EXPECT_EQ(rig.events.back().step_id, 2u);
   rig.run_ms(1000);
-  EXPECT_TRUE(rig.feet_[1].physically_closed());  // the swing foot is closed too: hold
+  // Hold the swing pose on the anchored foot; the swing foot, in the air, is NOT closed on
+  // nothing (it would then report closed and let the anchored foot open): it stays open.
+  EXPECT_TRUE(rig.feet_[0].physically_closed());
+  EXPECT_FALSE(rig.feet_[1].physically_closed());
   EXPECT_NE(rig.interpreter_.fault_bits() & Interpreter::kFaultTracking, 0u);
+  EXPECT_NE(rig.interpreter_.fault_bits() & Interpreter::kFaultFootInAir, 0u);
   // A new job is refused until the fault is cleared on purpose.
   EXPECT_EQ(rig.submit(2, {grip_step(1, A)}, true, &start), milabot_v1_ErrorCode_ERROR_BAD_STATE);
   const char* detail;

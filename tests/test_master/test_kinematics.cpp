@@ -7,6 +7,7 @@
 #include <sstream>
 #include <string>
 
+#include "../../firmware/joint_module/core/joint_params.h"
 #include "kinematics.h"
 #include "motion.h"
 
@@ -168,7 +169,8 @@ TEST(Motion, SegmentsAreTimeSynchronised) {
   b.q[2] = -0.1f;
   Segment s;
   s.start(a, b, p, 1.0f, 1000);
-  EXPECT_EQ(s.duration_ms(), static_cast<uint32_t>(lroundf(0.5f * kPi * 0.4f / 0.8f * 1000.0f)));
+  EXPECT_EQ(s.duration_ms(),
+            static_cast<uint32_t>(lroundf(0.5f * kPi * 0.4f / p.max_joint_speed_rad_s * 1000.0f)));
   JointVector mid;
   EXPECT_FALSE(s.sample(1000 + s.duration_ms() / 2, &mid));
   // Every joint is half way at half time: same duration for all joints.
@@ -177,6 +179,72 @@ TEST(Motion, SegmentsAreTimeSynchronised) {
   JointVector end;
   EXPECT_TRUE(s.sample(1000 + s.duration_ms(), &end));
   EXPECT_FLOAT_EQ(end.q[0], 0.4f);
+}
+
+// The joint modules follow the streamed setpoint within their own speed and acceleration limits
+// (joint_params.h); a segment faster than those makes a joint lag behind its setpoint and trips
+// the deviation check (the cube's first place on milabot-sim, at 0.8 rad/s against 0.6). Every
+// segment, short or long, stays within both the master's and the joints' limits.
+TEST(Motion, SegmentsStayWithinTheJointModulesSpeedAndAcceleration) {
+  const MotionParams p;
+  const joint::JointParams jp = joint::default_joint_params();
+  EXPECT_LT(p.max_joint_speed_rad_s, jp.velocity_limit);
+  EXPECT_LT(p.max_joint_accel_rad_s2, jp.accel_limit);
+  for (float travel : {0.005f, 0.05f, 0.2f, 0.6f, 1.5f, 3.0f}) {
+    SCOPED_TRACE(travel);
+    JointVector a, b;
+    b.q[kPitchA] = travel;
+    Segment s;
+    s.start(a, b, p, 1.0f, 0);
+    float v_max = 0.0f, a_max = 0.0f, prev_q = 0.0f, prev_v = 0.0f;
+    for (uint32_t t = 1; t <= s.duration_ms(); ++t) {
+      JointVector q;
+      s.sample(t, &q);
+      const float v = (q.q[kPitchA] - prev_q) * 1000.0f;
+      if (t > 1) a_max = fmaxf(a_max, fabsf(v - prev_v) * 1000.0f);
+      v_max = fmaxf(v_max, fabsf(v));
+      prev_q = q.q[kPitchA];
+      prev_v = v;
+    }
+    EXPECT_LE(v_max, p.max_joint_speed_rad_s * 1.01f);
+    if (s.duration_ms() > p.min_segment_ms) {
+      EXPECT_LE(a_max, p.max_joint_accel_rad_s2 * 1.05f);
+    }
+  }
+}
+
+// Leg A half a turn round foot B on an explicit arc (pick and place): its yaw joint stays still,
+// foot B's turns by the arc, every waypoint is on the arc and the foot is flat.
+TEST(Motion, AnArcSwivelsOnTheAnchorsYawJointOnly) {
+  const MotionParams p;
+  const FootFrame b = lattice_foot(g, 0, 0, 0, -0.5f * kPi);  // foot B faces -y, towards A
+  const FootFrame home = lattice_foot(g, 0, -4, 0, 0.5f * kPi);
+  FootFrame over;
+  over.x = 0.0f;
+  over.y = 3.0f * g.pitch_m;
+  over.z = 2.0f * g.pitch_m;
+  JointVector start;
+  ASSERT_EQ(solve(g, home, b, false, JointVector(), &start), IkStatus::kOk);
+  for (float turn : {kPi, -kPi}) {
+    SCOPED_TRACE(turn);
+    JointVector q = start;
+    q.q[kYawB] = turn > 0.0f ? 1.5f : -1.5f;  // foot B re-indexed: room to turn this way
+    FootFrame bb = b;
+    bb.yaw = wrap_angle(b.yaw + q.q[kYawB]);
+    FootFrame to = over;
+    to.yaw = home.yaw + turn;
+    MotionPlan plan;
+    ASSERT_EQ(plan_swing_arc(g, p, bb, false, home, to, turn, q, &plan), IkStatus::kOk);
+    EXPECT_GE(plan.count, 2 + 1 + 4 + 1);
+    for (int i = 1; i < plan.count; ++i) {
+      EXPECT_NEAR(plan.points[i].q[kYawA], start.q[kYawA], 1e-3f) << "waypoint " << i;
+      EXPECT_LE(fabsf(plan.points[i].q[kYawB]), 2.8f) << "waypoint " << i;
+      EXPECT_NEAR(fabsf(plan.points[i].q[kPitchA] + plan.points[i].q[kPitchMid] +
+                        plan.points[i].q[kPitchB]),
+                  kPi, 1e-3f);
+    }
+    EXPECT_NEAR(plan.points[plan.count - 1].q[kYawB], q.q[kYawB] - turn, 1e-3f);
+  }
 }
 
 }  // namespace

@@ -51,13 +51,17 @@ class Program {
     s.action.pick.has_feed = true;
     s.action.pick.feed = feed;
   }
-  void place(uint32_t carrier, uint32_t block, milabot_v1_Vec3i origin, uint32_t rotation) {
+  // `size`: the block's extent after rotation (docs/steps.md); all zero leaves it out.
+  void place(uint32_t carrier, uint32_t block, milabot_v1_Vec3i origin, uint32_t rotation,
+             milabot_v1_Vec3i size = vec(0, 0, 0)) {
     milabot_v1_Step& s = add(milabot_v1_Step_place_tag);
     s.action.place.carrier = carrier;
     s.action.place.block_id = block;
     s.action.place.has_origin = true;
     s.action.place.origin = origin;
     s.action.place.rotation = rotation;
+    s.action.place.has_size = size.x != 0 || size.y != 0 || size.z != 0;
+    s.action.place.size = size;
   }
   const milabot_v1_Pose& start() const { return start_; }
   const std::vector<milabot_v1_Step>& steps() const { return steps_; }

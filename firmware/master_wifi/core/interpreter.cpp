@@ -594,27 +594,56 @@ float Interpreter::swing_yaw_peak(uint8_t anchor, float anchor_yaw, const milabo
   return peak;
 }
 
-// Before releasing `release_foot`: would the next queued Move of that foot take a yaw joint past
-// its limit? If so, and a re-index of the other foot by a quarter or half turn fixes it, true
-// with that foot's new world yaw in `new_yaw`.
+// The pick and place excursions queued next (up to the first step that is not a pick, place,
+// stomp or sync): true when each has a way round with foot B's yaw joint starting at `yaw_b`,
+// with the largest |yaw_b| on the way in `peak`.
+bool Interpreter::excursions_peak(float yaw_b, float* peak) const {
+  *peak = fabsf(yaw_b);
+  const FootFrame anchor = foot_frame(1);
+  const FootFrame home = foot_frame(0);
+  for (size_t i = 0; i < count_; ++i) {
+    const milabot_v1_Step& s = queue_[(head_ + i) % kQueueCapacity];
+    if (s.which_action == milabot_v1_Step_pick_tag || s.which_action == milabot_v1_Step_place_tag) {
+      float turn = 0.0f, p = 0.0f;
+      if (!excursion_turn(yaw_b, anchor, home, excursion_target(s), &turn, &p)) return false;
+      if (p > *peak) *peak = p;
+    } else if (s.which_action != milabot_v1_Step_stomp_tag &&
+               s.which_action != milabot_v1_Step_wait_sync_tag) {
+      break;
+    }
+  }
+  return true;
+}
+
+// Before releasing `release_foot`: would the next queued Move of that foot, or (releasing leg A)
+// a pick or place excursion queued next, take a yaw joint past its limit? If so, and a re-index
+// of the other foot by a quarter or half turn fixes it, true with that foot's new world yaw in
+// `new_yaw`.
 bool Interpreter::reindex_needed(uint8_t release_foot, float* new_yaw) const {
   const milabot_v1_Move* next = nullptr;
+  bool excursions = false;
   for (size_t i = 0; i < count_ && next == nullptr; ++i) {
     const milabot_v1_Step& s = queue_[(head_ + i) % kQueueCapacity];
     if (s.which_action == milabot_v1_Step_move_tag) {
-      if (foot_index(s.action.move.swing_foot) != release_foot) return false;
+      if (foot_index(s.action.move.swing_foot) != release_foot) break;
       next = &s.action.move;
-    } else if (s.which_action != milabot_v1_Step_pick_tag &&
-               s.which_action != milabot_v1_Step_place_tag &&
-               s.which_action != milabot_v1_Step_stomp_tag &&
+    } else if (s.which_action == milabot_v1_Step_pick_tag ||
+               s.which_action == milabot_v1_Step_place_tag) {
+      excursions = true;
+    } else if (s.which_action != milabot_v1_Step_stomp_tag &&
                s.which_action != milabot_v1_Step_wait_sync_tag) {
-      return false;  // the feet change before any move: nothing to look ahead to
+      break;  // the feet change before any move: nothing further to look ahead to
     }
   }
-  if (next == nullptr) return false;
+  excursions = excursions && release_foot == 0;  // excursions swing leg A about foot B
+  if (next == nullptr && !excursions) return false;
   const uint8_t anchor = release_foot == 0 ? 1 : 0;
-  const float limit = params_.yaw_limit_rad;
-  if (swing_yaw_peak(anchor, foot_yaw_[anchor], *next, setpoint_) <= limit) return false;
+  const float limit = yaw_limit();
+  float peak = 0.0f;
+  bool fits = true;
+  if (excursions) fits = excursions_peak(setpoint_.q[kYawB], &peak);
+  if (fits && next != nullptr) fits = swing_yaw_peak(anchor, foot_yaw_[anchor], *next, setpoint_) <= limit;
+  if (fits) return false;
   // Candidates: the anchor's world yaw turned by a quarter turn either way or a half turn. The
   // re-index swings it about the release foot (still gripped) with its yaw only changing.
   const milabot_v1_Vec3i& ap = foot_pos(pose_, anchor);
@@ -636,9 +665,16 @@ bool Interpreter::reindex_needed(uint8_t release_foot, float* new_yaw) const {
       ok = fabsf(plan.points[i].q[kYawA]) <= limit && fabsf(plan.points[i].q[kYawB]) <= limit;
     }
     if (!ok) continue;
-    const float peak = swing_yaw_peak(anchor, yaw, *next, plan.points[plan.count - 1]);
-    if (peak <= best) {
-      best = peak;
+    const JointVector& after = plan.points[plan.count - 1];
+    float worst = 0.0f;
+    if (excursions) {
+      float p = 0.0f;
+      if (!excursions_peak(after.q[kYawB], &p)) continue;
+      worst = p;
+    }
+    if (next != nullptr) worst = fmaxf(worst, swing_yaw_peak(anchor, yaw, *next, after));
+    if (worst <= best) {
+      best = worst;
       *new_yaw = yaw;
       found = true;
     }
@@ -710,10 +746,70 @@ bool Interpreter::start_plan(uint32_t now_ms) {
   return true;
 }
 
+// Where a pick or place hovers leg A's sole: over the cell's centre half a pitch above its top
+// or, for a place that gives the block's size, over the centre of its footprint (a vertex or a
+// voxel centre) with the sole at the block's top, where the planner checked its reach
+// (plan_swing_arc comes down onto it from lift_m above). The yaw is left 0.
+FootFrame Interpreter::excursion_target(const milabot_v1_Step& step) const {
+  const milabot_v1_Vec3i& c =
+      step.which_action == milabot_v1_Step_pick_tag ? step.action.pick.feed : step.action.place.origin;
+  float cx = 0.5f, cy = 0.5f, top = 1.5f;
+  if (step.which_action == milabot_v1_Step_place_tag && step.action.place.has_size) {
+    const milabot_v1_Vec3i& n = step.action.place.size;
+    if (n.x > 0 && n.y > 0 && n.z > 0) {
+      cx = 0.5f * static_cast<float>(n.x);
+      cy = 0.5f * static_cast<float>(n.y);
+      top = static_cast<float>(n.z);
+    }
+  }
+  FootFrame to;
+  to.x = (static_cast<float>(c.x) + cx) * geometry_.pitch_m;
+  to.y = (static_cast<float>(c.y) + cy) * geometry_.pitch_m;
+  to.z = (static_cast<float>(c.z) + top) * geometry_.pitch_m;
+  return to;
+}
+
+// The arc leg A travels about foot B from `home` to over `target`: the chain swivels on foot B's
+// yaw joint (yaw_b = psi_b - beta - pi falls by the arc) while leg A's yaw joint stays still
+// (the foot turns with the chain). Of the two ways round (and a full turn less or more) the
+// shortest that keeps foot B's yaw joint, now at `yaw_b`, within the soft limit; false if none
+// does (a re-index of foot B first gives it room: reindex_needed). `peak` gets the largest
+// |yaw_b| on the way.
+bool Interpreter::excursion_turn(float yaw_b, const FootFrame& anchor, const FootFrame& home,
+                                 const FootFrame& target, float* turn, float* peak) const {
+  const float ang0 = atan2f(home.y - anchor.y, home.x - anchor.x);
+  const float ang1 = atan2f(target.y - anchor.y, target.x - anchor.x);
+  const float base = wrap_angle(ang1 - ang0);
+  const float limit = yaw_limit() - 0.05f;
+  bool found = false;
+  float best = 0.0f;
+  for (int k = -1; k <= 1; ++k) {
+    const float t = base + static_cast<float>(k) * 2.0f * kPi;
+    const float end = yaw_b - t;
+    if (fabsf(end) > limit || fabsf(t) > 1.5f * kPi) continue;
+    if (!found || fabsf(t) < fabsf(best)) {
+      best = t;
+      found = true;
+    }
+  }
+  if (!found) return false;
+  *turn = best;
+  if (peak != nullptr) *peak = fmaxf(fabsf(yaw_b), fabsf(yaw_b - best));
+  return true;
+}
+
+// The soft limit of the yaw joints as the master uses it: the interpreter's and the geometry's.
+float Interpreter::yaw_limit() const {
+  float limit = params_.yaw_limit_rad;
+  if (geometry_.joint_max_rad[kYawB] < limit) limit = geometry_.joint_max_rad[kYawB];
+  if (-geometry_.joint_min_rad[kYawB] < limit) limit = -geometry_.joint_min_rad[kYawB];
+  return limit;
+}
+
 // Pick and place swing the released leg A about the gripped foot B: out to hover over the cell
-// (the feed cell; for a place the centre of the block's footprint, or its origin voxel when the
-// step gives no size) with the sole half a pitch above its top, and
-// back onto foot A's own place afterwards (docs/steps.md: excursions do not change the pose).
+// (excursion_target), swivelling on foot B's yaw joint the way it has room for (excursion_turn),
+// and back onto foot A's own place afterwards by the same arc reversed (docs/steps.md: excursions
+// do not change the pose).
 bool Interpreter::start_excursion(uint32_t now_ms, bool out) {
   GripperReport a, b;
   io_.foot(0, &a);
@@ -728,49 +824,26 @@ bool Interpreter::start_excursion(uint32_t now_ms, bool out) {
   }
   const FootFrame anchor = foot_frame(1);
   FootFrame from, to;
+  float turn = 0.0f;
   if (out) {
-    const milabot_v1_Vec3i& c = current_.which_action == milabot_v1_Step_pick_tag
-                                    ? current_.action.pick.feed
-                                    : current_.action.place.origin;
     excursion_home_ = foot_frame(0);
     from = excursion_home_;
-    // Over the cell's centre with the sole half a pitch above its top or, for a place that gives
-    // the block's size, over the centre of its footprint (a vertex or a voxel centre) with the
-    // sole at the block's top, where the planner checked its reach (plan_swing comes down onto
-    // it from lift_m above).
-    float cx = 0.5f, cy = 0.5f, top = 1.5f;
-    if (current_.which_action == milabot_v1_Step_place_tag && current_.action.place.has_size) {
-      const milabot_v1_Vec3i& n = current_.action.place.size;
-      if (n.x > 0 && n.y > 0 && n.z > 0) {
-        cx = 0.5f * static_cast<float>(n.x);
-        cy = 0.5f * static_cast<float>(n.y);
-        top = static_cast<float>(n.z);
-      }
+    to = excursion_target(current_);
+    if (!excursion_turn(setpoint_.q[kYawB], anchor, from, to, &turn, nullptr)) {
+      fail(milabot_v1_FailReason_FAIL_UNREACHABLE, now_ms);
+      return false;
     }
-    to.x = (static_cast<float>(c.x) + cx) * geometry_.pitch_m;
-    to.y = (static_cast<float>(c.y) + cy) * geometry_.pitch_m;
-    to.z = (static_cast<float>(c.z) + top) * geometry_.pitch_m;
-    // Leg A keeps its world yaw over the cell unless that winds its yaw joint past the soft
-    // limit (the body turns about foot B): then it turns by a half turn (a block's footprint is
-    // symmetric under it) or, failing that, a quarter turn. It comes back to its own yaw.
-    const float beta = atan2f(anchor.y - to.y, anchor.x - to.x);
-    const float turns[4] = {0.0f, 2.0f, 1.0f, -1.0f};
-    to.yaw = from.yaw;
-    for (int k = 0; k < 4; ++k) {
-      const float yaw = wrap_angle(from.yaw + turns[k] * 0.5f * kPi);
-      if (fabsf(wrap_angle(beta - yaw)) <= params_.yaw_limit_rad - 0.2f) {
-        to.yaw = yaw;
-        break;
-      }
-    }
+    to.yaw = from.yaw + turn;  // unwrapped: leg A's yaw joint stays still
+    drop_point_ = to;
+    excursion_turn_ = turn;
   } else {
     from = drop_point_;
     to = excursion_home_;
+    turn = -excursion_turn_;
   }
-  if (out) drop_point_ = to;
   swing_foot_ = 0;
-  const IkStatus s =
-      plan_swing(geometry_, params_.motion, anchor, false, from, to, setpoint_, &plan_);
+  const IkStatus s = plan_swing_arc(geometry_, params_.motion, anchor, false, from, to, turn,
+                                    setpoint_, &plan_);
   if (s != IkStatus::kOk) {
     fail(milabot_v1_FailReason_FAIL_UNREACHABLE, now_ms);
     return false;
@@ -869,12 +942,59 @@ void Interpreter::fail(milabot_v1_FailReason reason, uint32_t now_ms) {
     case milabot_v1_FailReason_FAIL_UNREACHABLE: fault_bits_ |= kFaultUnreachable; break;
     default: fault_bits_ |= kFaultBadStep; break;
   }
-  // Hold: joints where they are, both feet closed.
+  // Hold: joints where they are, the anchored foot closed. A free foot in mid-swing stays open
+  // unless it is on (or within the seat tolerance of) a lattice seat: closed in the air it would
+  // grip nothing yet report CLOSED, and the foot rule would then let the anchored foot open.
   measured(&setpoint_);
   send_setpoint();
-  close_foot(0);
-  close_foot(1);
+  for (uint8_t f = 0; f < kFootCount; ++f) {
+    // Only while the anchored foot reports closed: when it is in doubt (slip, reset, lost) the
+    // free foot closes at once, whatever it grips.
+    if (foot_open_cmd_[f] && foot_rule_allows_open(f) && free_foot_in_air(f)) {
+      fault_bits_ |= kFaultFootInAir;
+      continue;
+    }
+    close_foot(f);
+  }
   state_ = State::kFault;
+}
+
+// Whether the open foot `foot` hangs in the air: forward kinematics of the measured joints from
+// the other (gripped) foot puts its sole farther than seat_tolerance_m from the vertex it was
+// released from and from the vertex a running move targets (only while a swing runs).
+bool Interpreter::free_foot_in_air(uint8_t foot) const {
+  if (state_ != State::kMove && state_ != State::kSettle && state_ != State::kRealignBack &&
+      state_ != State::kCarrier) {
+    return false;
+  }
+  const uint8_t other = foot == 0 ? 1 : 0;
+  JointVector q;
+  measured(&q);
+  FootFrame sole;
+  const FootFrame base = foot_frame(other);
+  if (other == 0) {
+    forward(geometry_, base, q, &sole);
+  } else {
+    // From foot B: foot A's world yaw follows from B's, then A = B - (B seen from A).
+    FootFrame a0;
+    a0.yaw = wrap_angle(base.yaw - q.q[kYawA] - kPi - q.q[kYawB]);
+    FootFrame rel;
+    forward(geometry_, a0, q, &rel);
+    sole.x = base.x - rel.x;
+    sole.y = base.y - rel.y;
+    sole.z = base.z - rel.z;
+  }
+  const float tol2 = params_.seat_tolerance_m * params_.seat_tolerance_m;
+  const FootFrame seat = foot_frame(foot);
+  const float dx = sole.x - seat.x, dy = sole.y - seat.y, dz = sole.z - seat.z;
+  if (dx * dx + dy * dy + dz * dz <= tol2) return false;
+  if (running_ && current_.which_action == milabot_v1_Step_move_tag && swing_foot_ == foot) {
+    const milabot_v1_Vec3i& t = current_.action.move.target;
+    const FootFrame target = lattice_foot(geometry_, t.x, t.y, t.z, 0.0f);
+    const float ex = sole.x - target.x, ey = sole.y - target.y, ez = sole.z - target.z;
+    if (ex * ex + ey * ey + ez * ez <= tol2) return false;
+  }
+  return true;
 }
 
 void Interpreter::finish_step(uint32_t now_ms) {

@@ -68,6 +68,9 @@ struct InterpreterParams {
   // The yaw joints' soft limit (joint modules, joint_params.h): a swing that would take a yaw
   // joint beyond it first re-indexes the anchored foot in place (kReindex).
   float yaw_limit_rad = 2.8f;
+  // A fault in mid-swing closes the free foot only within this of a lattice seat (the world of
+  // milabot-sim seats a closing foot within 15 mm); farther, it is held open in the air.
+  float seat_tolerance_m = 0.015f;
 };
 
 class Interpreter {
@@ -127,6 +130,8 @@ class Interpreter {
   static constexpr uint32_t kFaultModuleLost = 1u << 20;
   static constexpr uint32_t kFaultUnreachable = 1u << 21;
   static constexpr uint32_t kFaultBadStep = 1u << 22;
+  // A fault in mid-swing: the free foot is held open in the air (never closed on nothing).
+  static constexpr uint32_t kFaultFootInAir = 1u << 23;
 
  private:
   milabot_v1_ErrorCode validate_chunk(const milabot_v1_Job& chunk, const char** detail) const;
@@ -139,8 +144,14 @@ class Interpreter {
   bool open_foot(uint8_t foot);
   void close_foot(uint8_t foot);
   bool check_safety(uint32_t now_ms);
+  bool free_foot_in_air(uint8_t foot) const;
   bool start_plan(uint32_t now_ms);
   bool start_excursion(uint32_t now_ms, bool out);
+  FootFrame excursion_target(const milabot_v1_Step& step) const;
+  bool excursion_turn(float yaw_b, const FootFrame& anchor, const FootFrame& home,
+                      const FootFrame& target, float* turn, float* peak) const;
+  float yaw_limit() const;
+  bool excursions_peak(float yaw_b, float* peak) const;
   void start_segment(uint32_t now_ms, float speed);
   void run_motion(uint32_t now_ms);
   void measured(JointVector* q) const;
@@ -205,6 +216,7 @@ class Interpreter {
   uint8_t excursion_ = 0;  // pick/place: 0 none, 1 leg A going out, 2 coming back
   FootFrame excursion_home_;
   FootFrame drop_point_;
+  float excursion_turn_ = 0.0f;  // the arc of leg A about foot B on the way out (rad)
   uint32_t sync_released_token_ = 0;
   bool sync_released_ = false;
   milabot_v1_Vec3i swing_target_;

@@ -39,8 +39,8 @@ struct Geometry {
   float link_b_m = 0.140f;
   // Kept off full extension when solving (mechanical margin; the planner keeps a larger one).
   float extension_margin_m = 0.005f;
-  float joint_min_rad[kJointCount] = {-kPi, -2.2f, -2.2f, -2.2f, -kPi};
-  float joint_max_rad[kJointCount] = {kPi, 2.2f, 2.2f, 2.2f, kPi};
+  float joint_min_rad[kJointCount] = {-2.8f, -2.2f, -2.2f, -2.2f, -2.8f};
+  float joint_max_rad[kJointCount] = {2.8f, 2.2f, 2.2f, 2.2f, 2.8f};
 };
 
 struct Calibration {

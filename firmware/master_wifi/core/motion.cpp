@@ -22,11 +22,11 @@ IkStatus append(const Geometry& g, const FootFrame& anchor, bool anchored_a,
   return IkStatus::kOk;
 }
 
-}  // namespace
-
-IkStatus plan_swing(const Geometry& g, const MotionParams& p, const FootFrame& anchor,
-                    bool anchored_a, const FootFrame& from, const FootFrame& to,
-                    const JointVector& start, MotionPlan* out) {
+// The swing of plan_swing / plan_swing_arc: lift, transfer (an arc of `dang` about the anchored
+// foot, or a line when `line`), lower; the free foot's world yaw turns by `dyaw` on the way.
+IkStatus plan_transfer(const Geometry& g, const MotionParams& p, const FootFrame& anchor,
+                       bool anchored_a, const FootFrame& from, const FootFrame& to, bool line,
+                       float dang, float dyaw, const JointVector& start, MotionPlan* out) {
   out->count = 0;
   out->points[out->count++] = start;
   const float hover = (from.z > to.z ? from.z : to.z) + p.lift_m;
@@ -43,19 +43,20 @@ IkStatus plan_swing(const Geometry& g, const MotionParams& p, const FootFrame& a
     s = append(g, anchor, anchored_a, f, out);
   }
   if (s != IkStatus::kOk) return s;
-  // Transfer: polar about the anchored foot unless the foot passes over it (a flip).
   const float ax0 = from.x - anchor.x, ay0 = from.y - anchor.y;
   const float ax1 = to.x - anchor.x, ay1 = to.y - anchor.y;
   const float rho0 = sqrtf(ax0 * ax0 + ay0 * ay0), rho1 = sqrtf(ax1 * ax1 + ay1 * ay1);
   const float ang0 = atan2f(ay0, ax0);
-  const float dang = wrap_angle(atan2f(ay1, ax1) - ang0);
-  const bool flip = fabsf(dang) > 0.75f * kPi || rho0 < 1e-4f || rho1 < 1e-4f;
-  const float dyaw = wrap_angle(to.yaw - from.yaw);
-  const int n = p.transfer_points;
+  // Waypoints on the transfer: the configured count for up to a quarter turn, then one every
+  // eighth of a turn (a joint-space segment between two points of an arc stays on it).
+  int n = p.transfer_points;
+  const int per_eighth = static_cast<int>(ceilf(fabsf(dang) / (0.25f * kPi) - 1e-4f));
+  if (!line && per_eighth > n) n = per_eighth;
+  if (n > kMaxWaypoints - 5) n = kMaxWaypoints - 5;
   for (int i = 1; i <= n; ++i) {
     const float t = static_cast<float>(i) / static_cast<float>(n + 1);
     FootFrame v;
-    if (flip) {
+    if (line) {
       v.x = lerpf(from.x, to.x, t);
       v.y = lerpf(from.y, to.y, t);
     } else {
@@ -95,6 +96,42 @@ IkStatus plan_swing(const Geometry& g, const MotionParams& p, const FootFrame& a
   return append(g, anchor, anchored_a, to, out);
 }
 
+}  // namespace
+
+IkStatus plan_swing(const Geometry& g, const MotionParams& p, const FootFrame& anchor,
+                    bool anchored_a, const FootFrame& from, const FootFrame& to,
+                    const JointVector& start, MotionPlan* out) {
+  // Transfer: polar about the anchored foot the short way, unless the foot passes over it.
+  const float ax0 = from.x - anchor.x, ay0 = from.y - anchor.y;
+  const float ax1 = to.x - anchor.x, ay1 = to.y - anchor.y;
+  const float rho0 = sqrtf(ax0 * ax0 + ay0 * ay0), rho1 = sqrtf(ax1 * ax1 + ay1 * ay1);
+  const float dang = wrap_angle(atan2f(ay1, ax1) - atan2f(ay0, ax0));
+  const bool line = fabsf(dang) > 0.75f * kPi || rho0 < 1e-4f || rho1 < 1e-4f;
+  // The free foot's world yaw turns by whatever moves its yaw joint the short way from where it
+  // is to where it lands (yaw_a = beta - psi_a, yaw_b = psi_b - beta - pi, beta the heading from
+  // A to B): wrapping to.yaw - from.yaw alone is ambiguous at a half turn, and the wrong way
+  // round takes the yaw joint past its limit on the way.
+  float dyaw = wrap_angle(to.yaw - from.yaw);
+  if (!line) {
+    const float beta1 = anchored_a ? atan2f(ay1, ax1) : atan2f(-ay1, -ax1);
+    const int joint = anchored_a ? kYawB : kYawA;
+    const float yaw0 = start.q[joint];
+    const float yaw1 = anchored_a ? wrap_angle(to.yaw - beta1 - kPi) : wrap_angle(beta1 - to.yaw);
+    float djoint = wrap_angle(yaw1 - yaw0);
+    if (yaw0 + djoint > g.joint_max_rad[joint]) djoint -= 2.0f * kPi;
+    if (yaw0 + djoint < g.joint_min_rad[joint]) djoint += 2.0f * kPi;
+    dyaw = anchored_a ? dang + djoint : dang - djoint;
+  }
+  return plan_transfer(g, p, anchor, anchored_a, from, to, line, dang, dyaw, start, out);
+}
+
+IkStatus plan_swing_arc(const Geometry& g, const MotionParams& p, const FootFrame& anchor,
+                        bool anchored_a, const FootFrame& from, const FootFrame& to,
+                        float turn_rad, const JointVector& start, MotionPlan* out) {
+  return plan_transfer(g, p, anchor, anchored_a, from, to, false, turn_rad, to.yaw - from.yaw,
+                       start, out);
+}
+
 IkStatus plan_stomp(const Geometry& g, const MotionParams& p, const FootFrame& anchor,
                     bool anchored_a, const FootFrame& foot, float press_m,
                     const JointVector& start, MotionPlan* out) {
@@ -123,9 +160,14 @@ void Segment::start(const JointVector& from, const JointVector& to, const Motion
     const float d = fabsf(to.q[j] - from.q[j]);
     if (d > travel) travel = d;
   }
-  const float speed = p.max_joint_speed_rad_s * (speed_scale > 0.01f ? speed_scale : 0.01f);
-  // A cosine profile peaks at pi/2 times the mean speed: size the duration for the peak.
-  const float seconds = 0.5f * kPi * travel / speed;
+  const float scale = speed_scale > 0.01f ? speed_scale : 0.01f;
+  const float speed = p.max_joint_speed_rad_s * scale;
+  const float accel = p.max_joint_accel_rad_s2 * scale * scale;
+  // A cosine profile over travel T in D seconds peaks at pi T / (2 D) rad/s and pi^2 T / (2 D^2)
+  // rad/s^2: size the duration for both peaks.
+  float seconds = 0.5f * kPi * travel / speed;
+  const float by_accel = kPi * sqrtf(travel / (2.0f * accel));
+  if (by_accel > seconds) seconds = by_accel;
   uint32_t ms = static_cast<uint32_t>(seconds * 1000.0f + 0.5f);
   if (ms < p.min_segment_ms) ms = p.min_segment_ms;
   duration_ms_ = ms;

@@ -16,13 +16,17 @@
 namespace milabot {
 namespace master {
 
-constexpr int kMaxWaypoints = 10;
+constexpr int kMaxWaypoints = 14;
 
 struct MotionParams {
   float lift_m = 0.0325f;            // hover above the higher of the two patches (half a pitch)
   float min_ankle_distance_m = 0.130f;  // transfer points: folded reach (127 mm) plus 3 mm
   uint8_t transfer_points = 4;       // waypoints on the transfer arc
-  float max_joint_speed_rad_s = 0.8f;
+  // Peak joint speed and acceleration of a segment's cosine profile. The joint modules follow a
+  // streamed setpoint within their own limits (joint_params.h: 0.6 rad/s, 3 rad/s^2); a profile
+  // faster than those makes the joint lag and trips the deviation check (a test compares them).
+  float max_joint_speed_rad_s = 0.5f;
+  float max_joint_accel_rad_s2 = 2.0f;
   uint32_t min_segment_ms = 120;
 };
 
@@ -37,13 +41,23 @@ IkStatus plan_swing(const Geometry& g, const MotionParams& p, const FootFrame& a
                     bool anchored_a, const FootFrame& from, const FootFrame& to,
                     const JointVector& start, MotionPlan* out);
 
+// The same with the transfer's arc about the anchored foot given: the free foot travels `turn_rad`
+// about it (sign = direction, up to a full turn either way) and its world yaw goes from
+// `from.yaw` to `to.yaw` unwrapped (to.yaw - from.yaw = turn_rad keeps the free foot's yaw joint
+// still: the foot turns with the chain). Pick and place use it to swivel leg A the way the
+// anchored foot's yaw joint has room for.
+IkStatus plan_swing_arc(const Geometry& g, const MotionParams& p, const FootFrame& anchor,
+                        bool anchored_a, const FootFrame& from, const FootFrame& to,
+                        float turn_rad, const JointVector& start, MotionPlan* out);
+
 // Plans a press of the free foot at its place: up `lift`, down `press` below contact, back.
 IkStatus plan_stomp(const Geometry& g, const MotionParams& p, const FootFrame& anchor,
                     bool anchored_a, const FootFrame& foot, float press_m,
                     const JointVector& start, MotionPlan* out);
 
 // One time-synchronised segment: every joint starts and ends together (duration set by the joint
-// with the largest travel at `speed_scale` of the top speed), with a smooth (cosine) profile.
+// with the largest travel at `speed_scale` of the top speed and acceleration), with a smooth
+// (cosine) profile.
 class Segment {
  public:
   void start(const JointVector& from, const JointVector& to, const MotionParams& p,
