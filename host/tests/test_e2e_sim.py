@@ -112,7 +112,7 @@ def test_module_resets_make_the_robot_hold(cube_plan, tmp_path):
         assert state["robots"][0]["mode"] in ("FAULT", "IDLE")
 
 
-def test_bench_with_two_robots_places_its_blocks_in_order(tmp_path):
+def test_bench_with_two_robots_is_built_as_planned(tmp_path):
     from milabot import shapes
     from milabot.blocking import block_structure
     from milabot.planner import make_plan
@@ -123,8 +123,7 @@ def test_bench_with_two_robots_places_its_blocks_in_order(tmp_path):
     rec = run(plan, tmp_path, nack=0.005, corrupt=0.005, seed=11)
     cmp = assert_safe(plan, rec)
     assert len(rec["state"]["robots"]) == 2
-    if not cmp["matches"] or cmp["infeasible"]:
-        pytest.xfail(
-            f"bench not complete: planner infeasible {cmp['infeasible']}, placed {cmp['placed']} of "
-            f"{cmp['planned']} planned (robots: {rec['errors']})"
-        )
+    assert cmp["infeasible"] == [], cmp  # the planner plans the whole bench
+    assert rec["errors"] == {r.id: "" for r in plan.robots}, rec["errors"]
+    assert cmp["matches"], cmp  # every block, stairs too, placed once where the plan says
+    assert [r["mode"] for r in rec["state"]["robots"]] == ["IDLE", "IDLE"]
