@@ -41,7 +41,7 @@ FIELD_WEIGHT = 1.6
 # The field's window: the box of the start feet, seeds and goal feet, this many vertices wider.
 FIELD_MARGIN = 12
 # A search with foot goals that has expanded this many states checks, once, whether foot B can
-# reach a goal vertex at all (MoveSet.components): when not, it stops (unreachable, proved) rather
+# reach a goal vertex at all (MoveSet.components, the stance graph): when not, it stops rather
 # than exhausting every pose (Arche's far leg: 166k expansions a block).
 PROVE_AFTER = 20_000
 
@@ -145,9 +145,10 @@ class MoveSet:
 
     def components(self) -> np.ndarray:
         """Connected-component label of every vertex of the world's stand grid (flat, -1 where no
-        foot can stand) under the swing displacements of `hop_offsets`: a relaxation (stance and
-        body ignored), so vertices with different labels are never joined by any path. Cached
-        until the world changes."""
+        foot can stand) in the stance graph: two vertices are joined when they can be the two feet
+        of a stance the robot model allows (body clearance ignored). Every pose along any path
+        has its feet joined, and each move keeps one foot, so feet with different labels are
+        never joined by any path (a sound relaxation). Cached until the world changes."""
         w = self.world
         got = getattr(self, "_comp", None)
         if got is not None and got[0] == w.version:
@@ -156,7 +157,10 @@ class MoveSet:
         sx, sy, sz = st.shape
         nodes = np.argwhere(st)
         n = len(nodes)
-        offs, cost = self.hop_offsets()
+        offs = np.array(
+            sorted({(hx * d, hy * d, s * dz) for hx, hy in DIRS for d, dz in self.allowed for s in (1, -1)}),
+            dtype=np.int64,
+        ).reshape(-1, 3)
         pad = np.abs(offs).max(axis=0)
         padded = np.full((sx + 2 * pad[0], sy + 2 * pad[1], sz + 2 * pad[2]), -1, dtype=np.int64)
         padded[pad[0] + nodes[:, 0], pad[1] + nodes[:, 1], pad[2] + nodes[:, 2]] = np.arange(n)
