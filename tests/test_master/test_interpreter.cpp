@@ -387,6 +387,30 @@ TEST(Interpreter, RealignmentIsBoundedThenFaultsAndHolds) {
   EXPECT_EQ(rig.interpreter_.state(), State::kIdle);
 }
 
+// The same failure before the swing foot has left its seat (a joint blocked from the start of
+// the lift): the foot is within the seat tolerance of its patch, so the hold closes it there.
+TEST(Interpreter, AFailureOnTheSeatClosesTheSwingFootWhereItGrips) {
+  Rig rig;
+  const milabot_v1_Pose start = standard_start();
+  ASSERT_EQ(rig.submit(1,
+                       {release_step(1, B),
+                        move_step(2, milabot_v1_MoveKind_MOVE_STEP_FULL, B, vec(4, 0, 0), PX),
+                        grip_step(3, B)},
+                       true, &start),
+            milabot_v1_ErrorCode_ERROR_NONE);
+  int ticks = 0;
+  while (rig.interpreter_.state() != State::kMove && ticks++ < 2000) rig.tick();
+  for (int j = 1; j <= 3; ++j) rig.joints_[j].set_blocked(true);  // the pitch joints cannot lift
+  EXPECT_FALSE(rig.run_until_idle(120000));
+  ASSERT_EQ(rig.interpreter_.state(), State::kFault);
+  EXPECT_EQ(rig.events.back().reason, milabot_v1_FailReason_FAIL_TRACKING);
+  rig.run_ms(1000);
+  EXPECT_TRUE(rig.feet_[0].physically_closed());
+  EXPECT_TRUE(rig.feet_[1].physically_closed());
+  EXPECT_EQ(rig.interpreter_.fault_bits() & Interpreter::kFaultFootInAir, 0u);
+  EXPECT_EQ(rig.monitor_.violations(), 0u);
+}
+
 TEST(Interpreter, AVanishedOrRebootedModuleFaultsTheJob) {
   for (int variant = 0; variant < 2; ++variant) {
     SCOPED_TRACE(variant == 0 ? "vanished" : "rebooted");
