@@ -46,7 +46,7 @@ FIELD_MARGIN = 12
 PROVE_AFTER = 20_000
 
 
-@dataclass
+@dataclass(slots=True)
 class Move:
     swing: int  # FOOT_A or FOOT_B
     kind: str  # MoveKind name
@@ -94,6 +94,12 @@ class MoveSet:
         self._tpl: dict = {}
         self._flat: dict = {}
         self._cache: dict = {}
+        # (dx, dy) from anchor to swing foot -> (heading, spacing), for feet on one lattice axis
+        reach = max(self.spacings) + 2 * self.max_climb + 8
+        self._axes = {}
+        for dx in range(-reach, reach + 1):
+            for dy in range(-reach, reach + 1):
+                self._axes[(dx, dy)] = axis_of((0, 0, 0), (dx, dy, 0))
 
     def _ok(self, a: Vec, t: Vec, spacing: int) -> bool:
         if (spacing, abs(t[2] - a[2])) not in self.allowed:
@@ -208,18 +214,26 @@ class MoveSet:
         return got
 
     def successors(self, pose: Pose):
-        """Successor moves of `pose`, cached until the world changes near it."""
-        a, b = pose
-        w = self.world
-        x0, x1 = min(a[0], b[0]) - 6, max(a[0], b[0]) + 6
-        y0, y1 = min(a[1], b[1]) - 6, max(a[1], b[1]) + 6
+        """Successor moves of `pose` as (Move, next pose), cached until the world changes near it."""
+        return [(Move(sw, kind, nxt[sw], cost), nxt) for cost, nxt, sw, kind in self.raw_successors(pose)]
+
+    def raw_successors(self, pose: Pose):
+        """Successors of `pose` as plain tuples (cost, next pose, swing foot, kind) for the A*
+        inner loop (no Move object per edge: `search` builds Moves only along the path found),
+        cached until the world changes near it."""
         got = self._cache.get(pose)
-        if got is not None and got[0] >= w.stamp(x0, x1, y0, y1):
-            return got[1]
+        if got is not None:
+            a, b = pose
+            ax, bx = a[0], b[0]
+            ay, by = a[1], b[1]
+            x0, x1 = (ax, bx) if ax < bx else (bx, ax)
+            y0, y1 = (ay, by) if ay < by else (by, ay)
+            if got[0] >= self.world.stamp(x0 - 6, x1 + 6, y0 - 6, y1 + 6):
+                return got[1]
         out = self._successors(pose)
         if len(self._cache) > 400_000:
             self._cache.clear()
-        self._cache[pose] = (w.version, out)
+        self._cache[pose] = (self.world.version, out)
         return out
 
     def _rows(self, key):
@@ -279,19 +293,25 @@ class MoveSet:
         bx, by = w.bx_buf, w.by_buf
         bx1, by1 = w.bx.shape[1], w.by.shape[1]
         out = []
+        append = out.append
+        axes = self._axes
+        flat = self._flat
         for swing in (FOOT_A, FOOT_B):
             s = pose[swing]
             anchor = pose[1 - swing]
-            found = axis_of(anchor, s)
+            ax, ay, az = anchor
+            d = (s[0] - ax, s[1] - ay)
+            found = axes[d] if d in axes else axis_of(anchor, s)
             if found is None:
                 continue
-            ax, ay, az = anchor
+            key = (found[0], found[1], s[2] - az)
+            rows = flat.get(key)
+            if rows is None:
+                rows = self._flat_rows(key)
             base = (ax * sy + ay) * sz + az
             bxb = (ax * bx1 + ay) * sz + az
             byb = (ax * by1 + ay) * sz + az
-            for foff, dz, kind, cost, sp, alongx, b1, b2, dx, dy in self._flat_rows(
-                (found[0], found[1], s[2] - az)
-            ):
+            for foff, dz, kind, cost, sp, alongx, b1, b2, dx, dy in rows:
                 tz = az + dz
                 if tz < 0 or tz >= sz or not stand[base + foff]:
                     continue
@@ -302,8 +322,7 @@ class MoveSet:
                     elif not by[byb + b1] or (sp >= 4 and not by[byb + b2]):
                         continue
                 tgt = (ax + dx, ay + dy, tz)
-                nxt = (tgt, anchor) if swing == FOOT_A else (anchor, tgt)
-                out.append((Move(swing, kind, tgt, cost), nxt))
+                append((cost, (tgt, anchor) if swing == FOOT_A else (anchor, tgt), swing, kind))
         return out
 
     def _successors_border(self, pose: Pose):
@@ -347,7 +366,7 @@ class MoveSet:
                             continue
                 tgt = (tx, ty, tz)
                 new = (tgt, other) if swing == FOOT_A else (other, tgt)
-                out.append((Move(swing, kind, tgt, cost), new))
+                out.append((cost, new, swing, kind))
         return out
 
     def _mk(self, pose: Pose, swing: int, kind: str, t: Vec):
@@ -510,11 +529,16 @@ def search(
             g[pose] = cost
             counter += 1
             heapq.heappush(open_heap, (cost + h(pose), -cost, counter, pose))
-    parent: dict[Pose, tuple[Pose, Move]] = {}
+    # parent[pose] = (previous pose, cost, swing foot, kind): Moves are built along the path only
+    parent: dict[Pose, tuple[Pose, float, int, str]] = {}
     closed: set[Pose] = set()
     expanded = 0
+    heappush, heappop = heapq.heappush, heapq.heappop
+    succ = moves.raw_successors
+    g_get = g.get
+    inf = math.inf
     while open_heap:
-        _, neg_g, _, pose = heapq.heappop(open_heap)
+        _, neg_g, _, pose = heappop(open_heap)
         gc = -neg_g
         if pose in closed:
             continue
@@ -522,8 +546,8 @@ def search(
             path = []
             p = pose
             while p in parent:
-                prev, mv = parent[p]
-                path.append((mv, p))
+                prev, mc, msw, mk = parent[p]
+                path.append((Move(msw, mk, p[msw], mc), p))
                 p = prev
             path.reverse()
             used = "field" if field else "manhattan"
@@ -553,13 +577,32 @@ def search(
         if rekey:
             open_heap = [(-ng_ + h(p_), ng_, c_, p_) for _, ng_, c_, p_ in open_heap]
             heapq.heapify(open_heap)
-        for mv, nxt in moves.successors(pose):
-            if nxt in closed or (blocked is not None and blocked(nxt)):
+        if field is None:
+            hf = None
+        else:
+            hf = (field.ha, field.hb, field.x0, field.y0, field.shape[0], field.shape[1], field.shape[2])
+        for mc, nxt, msw, mk in succ(pose):
+            if nxt in closed:
                 continue
-            ng = gc + mv.cost_s
-            if ng < g.get(nxt, math.inf):
+            ng = gc + mc
+            # a blocked pose never enters g, so testing it only for improving edges is the same
+            if ng < g_get(nxt, inf) and (blocked is None or not blocked(nxt)):
                 g[nxt] = ng
-                parent[nxt] = (pose, mv)
+                parent[nxt] = (pose, mc, msw, mk)
                 counter += 1
-                heapq.heappush(open_heap, (ng + h(nxt), -ng, counter, nxt))
+                # h(nxt), inlined (the same arithmetic in the same order: identical keys)
+                a, b = nxt
+                da = abs(a[0] - tx) + abs(a[1] - ty) + abs(a[2] - tz)
+                db = abs(b[0] - tx) + abs(b[1] - ty) + abs(b[2] - tz)
+                best = (da if da < db else db) - radius
+                hv = best * per_voxel if best > 0.0 else 0.0
+                if hf is not None:
+                    ha, hb, fx0, fy0, fsx, fsy, fsz = hf
+                    fax, fay, fbx, fby = a[0] - fx0, a[1] - fy0, b[0] - fx0, b[1] - fy0
+                    if 0 <= fax < fsx and 0 <= fay < fsy and 0 <= fbx < fsx and 0 <= fby < fsy:
+                        fa = ha[(fax * fsy + fay) * fsz + a[2]]
+                        fw = (fa + hb[(fbx * fsy + fby) * fsz + b[2]]) * field_weight
+                        if fw > hv:
+                            hv = fw
+                heappush(open_heap, (ng + hv, -ng, counter, nxt))
     return SearchResult(None, expanded, heuristic="field" if field else "manhattan")
