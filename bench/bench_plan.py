@@ -1,6 +1,6 @@
 """Planner benchmark: cubes of 8, 16, 32, 64 voxels with 1, 2, 4, 8 robots, and the meshes.
 
-Prints, per case, planning seconds, A* states expanded, peak memory (RSS of the process that
+Prints, per case, planning seconds (wall and CPU), A* states expanded, peak memory (RSS of the process that
 planned it), makespan and whether the simulator accepts the plan. Each case runs in its own
 process (so peak memory is its own) with a time limit. Meshes come from the folder given by
 --meshes, else $MILABOT_MESHES, else ../shared/meshes relative to the repository.
@@ -54,7 +54,7 @@ def _case(
 
             grid, _ = voxelize(load_mesh(arg), pitch_mm=65.0)
             structure = block_structure(grid)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = make_plan(
             structure,
             robots=robots,
@@ -63,11 +63,14 @@ def _case(
             share_stairs=share,
         )
         seconds = time.perf_counter() - t0
+        # the planner's own CPU time: steadier than wall time under load
+        cpu = time.process_time() - c0
         rep = simulate(res.plan, load_robot_model())
         m = res.metrics
         queue.put(
             {
                 "seconds": seconds,
+                "cpu": cpu,
                 "states": m["states_expanded"],
                 "makespan_s": m["makespan_s"],
                 "placements": m["placements"],
@@ -146,7 +149,7 @@ def main() -> int:
         else:
             print(f"(no meshes: {folder} is not a folder)")
     print(
-        f"{'case':>22} {'robots':>6} {'seconds':>8} {'states':>9} {'peak MB':>8} {'makespan h':>10} "
+        f"{'case':>22} {'robots':>6} {'seconds':>8} {'cpu s':>8} {'states':>9} {'peak MB':>8} {'makespan h':>10} "
         f"{'placed':>6} {'stairs':>6} {'infeas':>6} {'viol':>5} {'field/searches':>14} {'reused':>6}"
     )
     for kind, arg, robots in cases:
@@ -170,7 +173,7 @@ def main() -> int:
             print(f"{name:>22} {robots:>6} {r['error']}")
         else:
             print(
-                f"{name:>22} {robots:>6} {r['seconds']:>8.2f} {r['states']:>9} {r['peak_mb']:>8.0f} "
+                f"{name:>22} {robots:>6} {r['seconds']:>8.2f} {r['cpu']:>8.2f} {r['states']:>9} {r['peak_mb']:>8.0f} "
                 f"{r['makespan_s'] / 3600:>10.2f} {r['placements']:>6} {r['stairs']:>6} {r['infeasible']:>6} "
                 f"{r['violations']:>5} {str(r['field']) + '/' + str(r['searches']):>14} {r['reused']:>6}"
                 + (f"  {r['bound']}" if r["bound"] else "")

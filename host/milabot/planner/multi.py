@@ -43,7 +43,9 @@ INF = math.inf
 # The way home is first searched directly with this small bound (cheap near the feed); past it
 # the robot goes back along its way out (a fallback, never a failure: not a reported bound).
 DIRECT_HOME_BOUND = 150
-EXACT_BOUND = 1500
+# Plain A* for this many expansions, then weighted (HEURISTIC_WEIGHT). 300 against 1500: same
+# makespans on the 16- and 32-cube x4 (10581.7 s, 122364.7 s), 23 % / 13 % fewer states.
+EXACT_BOUND = 300
 # Path reuse between trips: a trip's first search leaves from the last LOCAL_SEEDS poses of the
 # last trip's way out, bounded by LOCAL_BOUND expansions, before any search from home.
 LOCAL_SEEDS = 12
