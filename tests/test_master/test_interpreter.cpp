@@ -381,10 +381,22 @@ TEST(Interpreter, RealignmentIsBoundedThenFaultsAndHolds) {
   EXPECT_NE(rig.interpreter_.fault_bits() & Interpreter::kFaultFootInAir, 0u);
   // A new job is refused until the fault is cleared on purpose.
   EXPECT_EQ(rig.submit(2, {grip_step(1, A)}, true, &start), milabot_v1_ErrorCode_ERROR_BAD_STATE);
+  // Cleared (the joint freed): the foot held in the air goes back onto the seat it left, slowly,
+  // grips there, and the robot is idle on its start stance, ready for a job.
+  rig.joints_[2].set_blocked(false);
   const char* detail;
   EXPECT_EQ(rig.interpreter_.command(milabot_v1_CommandKind_COMMAND_CLEAR_FAULT, 0, &detail),
             milabot_v1_ErrorCode_ERROR_NONE);
-  EXPECT_EQ(rig.interpreter_.state(), State::kIdle);
+  EXPECT_EQ(rig.interpreter_.state(), State::kRecover);
+  EXPECT_TRUE(rig.run_until_idle(60000)) << master::state_name(rig.interpreter_.state());
+  EXPECT_TRUE(rig.feet_[0].physically_closed());
+  EXPECT_TRUE(rig.feet_[1].physically_closed());
+  EXPECT_EQ(rig.interpreter_.fault_bits(), 0u);
+  expect_joints_at(rig, stance(vec(0, 0, 0), 0.0f, vec(2, 0, 0), master::kPi, true));
+  EXPECT_EQ(rig.monitor_.violations(), 0u);
+  EXPECT_EQ(rig.submit(2, {release_step(1, B), grip_step(2, B)}, true, &start),
+            milabot_v1_ErrorCode_ERROR_NONE);
+  EXPECT_TRUE(rig.run_until_idle(60000));
 }
 
 // The same failure before the swing foot has left its seat (a joint blocked from the start of

@@ -92,6 +92,7 @@ const char* state_name(Interpreter::State state) {
     case Interpreter::State::kReindex: return "reindex";
     case Interpreter::State::kHolding: return "holding";
     case Interpreter::State::kReopen: return "reopen";
+    case Interpreter::State::kRecover: return "recover";
     case Interpreter::State::kFault: return "fault";
   }
   return "?";
@@ -351,6 +352,14 @@ milabot_v1_ErrorCode Interpreter::command(milabot_v1_CommandKind kind, uint32_t 
       failure_ = milabot_v1_FailReason_FAIL_NONE;
       drop_job();
       state_ = State::kIdle;
+      for (uint8_t f = 0; f < kFootCount; ++f) {
+        if (foot_open_cmd_[f]) {  // held open in the air: back onto its seat first (kRecover)
+          recover_foot_ = static_cast<int8_t>(f);
+          phase_ = 0;
+          state_ = State::kRecover;
+          break;
+        }
+      }
       return milabot_v1_ErrorCode_ERROR_NONE;
     case milabot_v1_CommandKind_COMMAND_SYNC_RELEASE:
       sync_released_ = true;
@@ -503,7 +512,40 @@ void Interpreter::realign(uint32_t now_ms) {
   state_ = State::kRealignBack;
 }
 
+// CLEAR_FAULT with a free foot held open in the air: back onto the seat it left (the last valid
+// pose), slowly, from where it is, then grip there (kRecover) and go idle. The anchored foot must
+// report closed (foot rule); a failure on the way faults again, holding.
+bool Interpreter::start_recovery(uint8_t foot, uint32_t now_ms) {
+  if (!foot_rule_allows_open(foot)) return false;
+  const uint8_t other = foot == 0 ? 1 : 0;
+  FootFrame from = free_sole(foot);
+  FootFrame to = foot_frame(foot);
+  to.yaw = from.yaw + wrap_angle(to.yaw - from.yaw);
+  JointVector now;
+  measured(&now);
+  setpoint_ = now;
+  if (plan_swing(geometry_, params_.motion, foot_frame(other), other == 0, from, to, now,
+                 &plan_) != IkStatus::kOk) {
+    return false;
+  }
+  recover_foot_ = static_cast<int8_t>(foot);
+  swing_foot_ = foot;
+  excursion_ = 0;
+  reindex_foot_ = -1;
+  attempt_ = 0;
+  plan_index_ = 0;
+  start_segment(now_ms, params_.realign_back_speed);
+  return true;
+}
+
 void Interpreter::motion_done(uint32_t now_ms) {
+  if (recover_foot_ >= 0) {  // back on its seat: grip it (kRecover waits for CLOSED)
+    close_foot(static_cast<uint8_t>(recover_foot_));
+    phase_ = 1;
+    phase_start_ms_ = now_ms;
+    state_ = State::kRecover;
+    return;
+  }
   if (reindex_foot_ >= 0) {  // re-indexed foot down on its patch: grip it again
     const uint8_t f = static_cast<uint8_t>(reindex_foot_);
     foot_yaw_[f] = reindex_yaw_;
@@ -878,7 +920,7 @@ void Interpreter::run_motion(uint32_t now_ms) {
       if (plan_index_ + 1 >= plan_.count) {
         motion_done(now_ms);
       } else {
-        start_segment(now_ms, 1.0f);
+        start_segment(now_ms, recover_foot_ >= 0 ? params_.realign_back_speed : 1.0f);
       }
       return;
     }
@@ -930,6 +972,7 @@ void Interpreter::fail(milabot_v1_FailReason reason, uint32_t now_ms) {
   (void)now_ms;
   if (state_ == State::kFault) return;
   reindex_foot_ = -1;
+  recover_foot_ = -1;
   emit(milabot_v1_StepEventKind_STEP_FAILED, reason, attempt_);
   running_ = false;
   failure_ = reason;
@@ -959,14 +1002,9 @@ void Interpreter::fail(milabot_v1_FailReason reason, uint32_t now_ms) {
   state_ = State::kFault;
 }
 
-// Whether the open foot `foot` hangs in the air: forward kinematics of the measured joints from
-// the other (gripped) foot puts its sole farther than seat_tolerance_m from the vertex it was
-// released from and from the vertex a running move targets (only while a swing runs).
-bool Interpreter::free_foot_in_air(uint8_t foot) const {
-  if (state_ != State::kMove && state_ != State::kSettle && state_ != State::kRealignBack &&
-      state_ != State::kCarrier) {
-    return false;
-  }
+// Where the sole of `foot` is (and its world yaw): forward kinematics of the measured joints from
+// the other foot, which grips.
+FootFrame Interpreter::free_sole(uint8_t foot) const {
   const uint8_t other = foot == 0 ? 1 : 0;
   JointVector q;
   measured(&q);
@@ -983,7 +1021,20 @@ bool Interpreter::free_foot_in_air(uint8_t foot) const {
     sole.x = base.x - rel.x;
     sole.y = base.y - rel.y;
     sole.z = base.z - rel.z;
+    sole.yaw = a0.yaw;
   }
+  return sole;
+}
+
+// Whether the open foot `foot` hangs in the air: forward kinematics of the measured joints from
+// the other (gripped) foot puts its sole farther than seat_tolerance_m from the vertex it was
+// released from and from the vertex a running move targets (only while a swing runs).
+bool Interpreter::free_foot_in_air(uint8_t foot) const {
+  if (state_ != State::kMove && state_ != State::kSettle && state_ != State::kRealignBack &&
+      state_ != State::kCarrier && state_ != State::kRecover) {
+    return false;
+  }
+  const FootFrame sole = free_sole(foot);
   const float tol2 = params_.seat_tolerance_m * params_.seat_tolerance_m;
   const FootFrame seat = foot_frame(foot);
   const float dx = sole.x - seat.x, dy = sole.y - seat.y, dz = sole.z - seat.z;
@@ -1159,6 +1210,24 @@ void Interpreter::tick(uint32_t now_ms) {
     case State::kRealignBack:
       run_motion(now_ms);
       return;
+    case State::kRecover: {
+      if (phase_ == 0) {
+        if (!start_recovery(static_cast<uint8_t>(recover_foot_), now_ms)) {
+          fail(milabot_v1_FailReason_FAIL_UNREACHABLE, now_ms);
+        }
+        return;
+      }
+      GripperReport r;
+      io_.foot(static_cast<uint8_t>(recover_foot_), &r);
+      if (r.state == GripState::kClosed) {
+        recover_foot_ = -1;
+        state_ = State::kIdle;
+      } else if (r.state == GripState::kJammed ||
+                 now_ms - phase_start_ms_ > params_.gripper_timeout_ms) {
+        fail(milabot_v1_FailReason_FAIL_GRIPPER_JAMMED, now_ms);
+      }
+      return;
+    }
     case State::kReindex: {
       // phase 0: the re-indexed foot opening; phase 2: closing again (the motion in between).
       const uint8_t f = static_cast<uint8_t>(reindex_foot_);

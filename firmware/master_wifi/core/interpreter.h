@@ -15,7 +15,9 @@
 //   any step state --pause / connection lost / abort requested--> finishes the step, then
 //     kHolding (both feet commanded closed; PAUSED, HOLDING or, after abort, kIdle)
 //   kHolding --resume--> kReopen (re-opens the foot the hold closed, foot rule checked) --> kReady
-//   kFault   --CLEAR_FAULT--> kIdle (job dropped; latched faults cleared on purpose)
+//   kFault   --CLEAR_FAULT--> kIdle (job dropped; latched faults cleared on purpose); with a free
+//     foot held open in the air (kFaultFootInAir): kMove (back onto the seat it left, slowly,
+//     realigning as a swing does) -> kRecover (close it, wait for CLOSED) -> kIdle
 //   kRelease of foot X, when the next queued Move of X would wind the other foot Y's yaw joint
 //     past yaw_limit_rad: first kReindex (open Y, X reporting closed) -> kMove (lift Y, turn its
 //     yaw joint back a quarter or half turn, lower it on the same patch) -> kReindex (close Y,
@@ -90,6 +92,7 @@ class Interpreter {
     kReindex,
     kHolding,
     kReopen,
+    kRecover,
     kFault,
   };
   enum class HoldReason : uint8_t { kNone, kPause, kDisconnect, kAbort };
@@ -145,6 +148,8 @@ class Interpreter {
   void close_foot(uint8_t foot);
   bool check_safety(uint32_t now_ms);
   bool free_foot_in_air(uint8_t foot) const;
+  FootFrame free_sole(uint8_t foot) const;
+  bool start_recovery(uint8_t foot, uint32_t now_ms);
   bool start_plan(uint32_t now_ms);
   bool start_excursion(uint32_t now_ms, bool out);
   FootFrame excursion_target(const milabot_v1_Step& step) const;
@@ -222,6 +227,7 @@ class Interpreter {
   milabot_v1_Vec3i swing_target_;
   int32_t swing_heading_ = 0;
   int8_t reindex_foot_ = -1;  // foot being re-indexed in place (kReindex), or -1
+  int8_t recover_foot_ = -1;  // foot brought back to its seat after CLEAR_FAULT, or -1
   float reindex_yaw_ = 0.0f;  // its world yaw afterwards
 };
 
