@@ -316,6 +316,29 @@ TEST(Session, ResumesAfterADroppedConnectionWithNothingRepeatedOrSkipped) {
   EXPECT_EQ(rig.interpreter_.pose().foot_a.x, 2);
 }
 
+// The host hangs up as soon as it has the last STEP_DONE, before the interpreter's next tick has
+// dropped the finished job: the robot must still end the job and go idle, not hold a job that has
+// nothing left to resume (the twin's live test saw it hold forever).
+TEST(Session, AHangUpRightAfterTheLastStepDoneStillEndsTheJob) {
+  SessionRig rig;
+  rig.connect();
+  ASSERT_TRUE(rig.authenticate());
+  rig.send(rig.job(11, {release_step(1, B),
+                        move_step(2, milabot_v1_MoveKind_MOVE_STEP_FULL, B, vec(4, 0, 0), PX),
+                        grip_step(3, B)},
+                   true, true));
+  for (int i = 0; i < 60000 && rig.done_ids().size() < 3; ++i) rig.step();
+  ASSERT_EQ(rig.done_ids(), (std::vector<uint32_t>{1, 2, 3}));
+  rig.drop();  // in the same tick as the last STEP_DONE
+  for (int i = 0; i < 200; ++i) rig.step();
+  EXPECT_EQ(rig.interpreter_.state(), master::Interpreter::State::kIdle);
+  EXPECT_EQ(rig.interpreter_.mode(), milabot_v1_RobotMode_ROBOT_IDLE);
+  EXPECT_EQ(rig.interpreter_.last_done_step_id(), 3u);
+  EXPECT_TRUE(rig.feet_[0].physically_closed());
+  EXPECT_TRUE(rig.feet_[1].physically_closed());
+  EXPECT_EQ(rig.monitor_.violations(), 0u);
+}
+
 TEST(Session, ReopensTheFootAHoldClosedBeforeContinuing) {
   SessionRig rig;
   rig.connect();

@@ -1173,6 +1173,11 @@ void Interpreter::tick(uint32_t now_ms) {
       return;
     }
     case State::kReady:
+      // A link lost after the last step of a complete job leaves nothing to resume: the job ends
+      // (feet closed, as idle is) instead of holding forever. A pause or abort still holds.
+      if (hold_requested_ == HoldReason::kDisconnect && count_ == 0 && last_chunk_) {
+        hold_requested_ = HoldReason::kNone;
+      }
       if (hold_requested_ != HoldReason::kNone) {
         enter_holding(now_ms);
       } else if (count_ > 0) {
