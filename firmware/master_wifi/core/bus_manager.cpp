@@ -32,7 +32,8 @@ GripState map_grip(uint8_t s) {
     case bus::GripperState::kClosing: return GripState::kClosing;
     case bus::GripperState::kClosed: return GripState::kClosed;
     case bus::GripperState::kJammed: return GripState::kJammed;
-    default: return GripState::kUnknown;  // HELD or implausible: not closed
+    case bus::GripperState::kHeld: return GripState::kHeld;
+    default: return GripState::kUnknown;  // implausible: not closed
   }
 }
 

@@ -1360,6 +1360,10 @@ void Interpreter::fill_telemetry(milabot_v1_Telemetry* t, uint32_t now_ms) const
     s.current_a = r.current_a;
     s.fault_bits = r.fault_bits;
   }
+  // GripState is numbered as the proto's GripperState, so telemetry casts it.
+  static_assert(static_cast<int>(GripState::kJammed) == milabot_v1_GripperState_GRIPPER_JAMMED, "");
+  static_assert(static_cast<int>(GripState::kHeld) == milabot_v1_GripperState_GRIPPER_HELD, "");
+  static_assert(_milabot_v1_GripperState_MAX == milabot_v1_GripperState_GRIPPER_HELD, "");
   t->feet_count = kFootCount;
   for (uint8_t f = 0; f < kFootCount; ++f) {
     GripperReport r;

@@ -21,6 +21,7 @@ enum class GripState : uint8_t {
   kClosing = 3,
   kClosed = 4,
   kJammed = 5,
+  kHeld = 6,  // at its hold angle: not closed, so it never satisfies the foot rule
 };
 
 struct JointReport {
