@@ -111,6 +111,17 @@ TEST(BusManager, RefusesToOpenAFootUnlessTheOtherReportsClosed) {
   EXPECT_EQ(rig.feet_[0].opens_rejected(), 0u);
 }
 
+TEST(BusManager, AHeldGripperIsReportedHeldAndIsNotClosed) {
+  Rig rig;
+  poll(rig, 1);
+  rig.feet_[1].set_misreport(true, bus::GripperState::kHeld);
+  poll(rig, 1);
+  master::GripperReport r;
+  rig.manager_.foot(1, &r);
+  EXPECT_EQ(r.state, master::GripState::kHeld);
+  EXPECT_FALSE(rig.manager_.command_foot(0, true));  // held is not closed: the foot rule refuses
+}
+
 }  // namespace
 }  // namespace test
 }  // namespace milabot
