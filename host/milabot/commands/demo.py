@@ -32,12 +32,12 @@ def find_sim(build_dir: str | os.PathLike | None = None) -> Path:
     """The milabot-sim executable: in MILABOT_BUILD_DIR (or `build_dir`, or ./build)/sim/."""
     base = Path(build_dir or os.environ.get("MILABOT_BUILD_DIR") or "build")
     exe = base / "sim" / SIM_NAME
-    if not exe.is_file():
+    if not exe.is_file():  # checked before resolve(): the message names the path as given
         raise MilabotError(
             f"{exe} not found: build it first (make build, or cmake --build {base} --target {SIM_NAME}); "
             "MILABOT_BUILD_DIR names the build directory"
         )
-    return exe
+    return exe.resolve()  # absolute: the simulator is started from its own working directory
 
 
 def world_for_plan(plan) -> dict:
