@@ -504,7 +504,8 @@ class JobRunner:
         elif e.kind == pb.STEP_FAILED:
             raise MilabotError(
                 f"robot {self.name}: step {e.step_id} failed: {pb.FailReason.Name(e.reason)} "
-                "(the robot holds with both feet closed; clear the fault and re-plan)"
+                "(the robot holds on its gripped foot; clear the fault, which also brings a foot "
+                "left in the air back onto its seat, and re-plan)"
             )
         elif e.kind == pb.STEP_WAITING_SYNC:
             step = self.by_id.get(e.step_id)
