@@ -573,8 +573,9 @@ class Scheduler:
 
     def _boundary(self, other: RobotRun, tau: float) -> int | None:
         """Index in other's timeline of its first stable step boundary at or after tau."""
-        starts = [a.t0 for a in other.timeline]
-        i = bisect_left(starts, tau)
+        # bisect on the actions' t0 directly (the same probes as on a list of them, without
+        # building that list: a long timeline made it 14 ms a call on the 32-cube)
+        i = bisect_left(other.timeline, tau, key=_t0)
         while i < len(other.timeline):
             if other.timeline[i].stable:
                 return i
@@ -866,6 +867,10 @@ def _merge_cols(ivs) -> dict[tuple[int, int], list[tuple[float, float, int, int]
             else:
                 spans.append([t0, t1, z0, z1])
     return {col: [tuple(s) for s in spans] for col, spans in out.items()}
+
+
+def _t0(act: Action) -> float:
+    return act.t0
 
 
 def pick_time(model: RobotModel, n: int) -> float:
