@@ -138,3 +138,21 @@ def test_search_proves_an_unreachable_goal_instead_of_exhausting_the_world():
         feet_goal=lambda: (None, {near}),
     )
     assert res.path is not None and not res.proved
+
+
+def test_search_path_moves_are_successor_moves_and_sum_to_its_cost():
+    # The search keeps plain (pose, cost, swing, kind) parents and builds Moves along the path
+    # only: each must be a move MoveSet.successors offers from the pose before it.
+    w, _ = _random_world(5, 44)
+    ms = MoveSet(w)
+    start = ((2, 4, 0), (4, 4, 0))
+    res = search(ms, start, lambda p: p[1][0] >= 38, (38.0, 4.0, 0.0), 0.0)
+    assert res.path
+    prev, total = start, 0.0
+    for mv, pose in res.path:
+        offered = {(m.swing, m.kind, m.target, m.cost_s, nxt) for m, nxt in ms.successors(prev)}
+        assert (mv.swing, mv.kind, mv.target, mv.cost_s, pose) in offered
+        assert pose[mv.swing] == mv.target
+        total += mv.cost_s
+        prev = pose
+    assert total == pytest.approx(res.cost_s)
