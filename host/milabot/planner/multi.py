@@ -648,7 +648,9 @@ class Scheduler:
             arrival = max(arrival, t_o)
         shift = max(shift, release - r.t)
         base = r.t + shift
-        ivs = self._intervals(acts, r.pose, base) if len(self.robots) > 1 else []
+        # the trip's merged columns at shift 0 (computed for its conflict test), shifted: the
+        # same spans as merging the shifted intervals (contiguous ones touch exactly)
+        merged = self._trip_static(r, acts)[0] if len(self.robots) > 1 else {}
         for act in acts:
             act.t0 += base
             act.t1 += base
@@ -663,9 +665,9 @@ class Scheduler:
                 else:
                     r.placed += 1
         if len(self.robots) > 1:
-            for col, spans in _merge_cols(ivs).items():
+            for col, spans in merged.items():
                 lst = self.columns.setdefault(col, [])
-                lst.extend((t0, t1, z0, z1, r.index) for t0, t1, z0, z1 in spans)
+                lst.extend((t0 + base, t1 + base, z0, z1, r.index) for t0, t1, z0, z1 in spans)
             # waiting at home before the trip (between trips) also occupies the home columns
             for col in self.home_cols[r.index]:
                 self.columns.setdefault(col, []).append(
