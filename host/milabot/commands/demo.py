@@ -82,6 +82,7 @@ class SoftwareRobots:
         self.exe = find_sim(build_dir)
         self.workdir = Path(workdir)
         self.workdir.mkdir(parents=True, exist_ok=True)
+        self.workdir = self.workdir.resolve()  # the simulator runs in it: its paths must not be relative
         self.world_path = self.workdir / "world.json"
         self.key_path = self.workdir / "robot.key"
         self.dump_path = self.workdir / "sim-state.json"
