@@ -28,8 +28,10 @@ except MilabotError:
 
 # Every run is bounded in wall-clock time: a robot that waits forever (a sync nobody releases, a
 # lost event) fails the test instead of hanging the suite. The signal method raises in the test's
-# own thread, so the software robots' context manager still stops milabot-sim.
-E2E_TIMEOUT_S = 90
+# own thread, so the software robots' context manager still stops milabot-sim. The bound catches
+# hangs, not slowness: the bench takes about 40-60 s of wall time alone and hit 90 s on a machine
+# loaded by other jobs, so it has room.
+E2E_TIMEOUT_S = 300
 
 pytestmark = [
     pytest.mark.skipif(not HAVE_SIM, reason="milabot-sim is not built (MILABOT_BUILD_DIR)"),
