@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import importlib.util
 import json
 import sys
@@ -188,13 +189,25 @@ async def _fake_robots(ids, key=KEY, **kw):
     return robots, servers, urls
 
 
+@contextlib.asynccontextmanager
+async def _twin_on_fakes(plan_file, ids, **kw):
+    """A twin server on `plan_file` relaying to fake robots `ids` with our KEY (a fake's own key is
+    `key=`); the server and the fakes are closed afterwards, whatever the test did."""
+    robots, servers, urls = await _fake_robots(ids, **kw)
+    server = TwinServer(plan_path=plan_file, robots=[(u, KEY) for u in urls])
+    await server.start()
+    try:
+        yield robots, server
+    finally:
+        await server.close()
+        for s in servers:
+            s.close()
+
+
 def test_relay_runs_a_job_on_two_fake_robots_and_releases_sync(plan_file):
     async def go():
-        robots, servers, urls = await _fake_robots(["r1", "r2"], deviate={6})
-        server = TwinServer(plan_path=plan_file, robots=[(u, KEY) for u in urls])
-        await server.start()
-        log = []
-        try:
+        async with _twin_on_fakes(plan_file, ["r1", "r2"], deviate={6}) as (robots, server):
+            log = []
             ws = await _page(server)
             hello = json.loads(await ws.recv())
             assert hello["type"] == "hello" and hello["plan"] is True
@@ -214,10 +227,6 @@ def test_relay_runs_a_job_on_two_fake_robots_and_releases_sync(plan_file):
 
             await _until(ws, finished, log)
             await ws.close()
-        finally:
-            await server.close()
-            for s in servers:
-                s.close()
         kinds = {(m["type"], m.get("robot")) for m in log}
         assert ("telemetry", "r1") in kinds and ("telemetry", "r2") in kinds
         assert any(m["type"] == "sync_released" and m["robots"] == ["r1", "r2"] for m in log)
@@ -235,11 +244,8 @@ def test_relay_runs_a_job_on_two_fake_robots_and_releases_sync(plan_file):
 
 def test_relay_commands_pause_resume_abort(plan_file):
     async def go():
-        robots, servers, urls = await _fake_robots(["r1"], speed=2.0)
-        server = TwinServer(plan_path=plan_file, robots=[(urls[0], KEY)])
-        await server.start()
-        log = []
-        try:
+        async with _twin_on_fakes(plan_file, ["r1"], speed=2.0) as (robots, server):
+            log = []
             ws = await _page(server)
             await _until(ws, lambda m: m["type"] == "robot" and m["connected"], log)
             await ws.send(json.dumps({"type": "command", "kind": "jump"}))
@@ -276,10 +282,6 @@ def test_relay_commands_pause_resume_abort(plan_file):
             assert "is running a job" in busy["message"]
             await _until(ws, lambda m: m["type"] == "step_event" and m["step_event"]["jobId"] == 2, log)
             await ws.close()
-        finally:
-            await server.close()
-            for s in servers:
-                s.close()
 
     run(go())
 
@@ -288,11 +290,8 @@ def test_a_failed_robot_releases_its_sync_partner_with_the_reason(plan_file):
     # r2 waits at sync 1 (its first step) for r1, whose step 6 faults: r2's job is aborted and
     # the page is told which sync and why, instead of r2 waiting for ever
     async def go():
-        robots, servers, urls = await _fake_robots(["r1", "r2"], fault={"r1": {6}})
-        server = TwinServer(plan_path=plan_file, robots=[(u, KEY) for u in urls])
-        await server.start()
-        log = []
-        try:
+        async with _twin_on_fakes(plan_file, ["r1", "r2"], fault={"r1": {6}}) as (robots, server):
+            log = []
             ws = await _page(server)
             for rid in ("r1", "r2"):
                 await _until(
@@ -322,10 +321,6 @@ def test_a_failed_robot_releases_its_sync_partner_with_the_reason(plan_file):
             assert not any(m["type"] == "sync_released" for m in log)
             assert robots["r2"].last_done == 0  # it never went past its WaitSync
             await ws.close()
-        finally:
-            await server.close()
-            for s in servers:
-                s.close()
 
     run(go())
 
@@ -334,11 +329,8 @@ def test_a_start_as_soon_as_the_robot_shows_idle_is_not_refused(plan_file):
     # the page sees the robot idle (forwarded from the job's runner, which hangs up only after
     # that frame) and starts the next job at once: it must wait for the runner, not refuse
     async def go():
-        robots, servers, urls = await _fake_robots(["r1"], speed=80.0)
-        server = TwinServer(plan_path=plan_file, robots=[(urls[0], KEY)])
-        await server.start()
-        log = []
-        try:
+        async with _twin_on_fakes(plan_file, ["r1"], speed=80.0) as (robots, server):
+            log = []
             ws = await _page(server)
             await _until(ws, lambda m: m["type"] == "robot" and m["connected"], log)
             for job in (1, 2, 3):
@@ -355,20 +347,13 @@ def test_a_start_as_soon_as_the_robot_shows_idle_is_not_refused(plan_file):
                     log,
                 )
             await ws.close()
-        finally:
-            await server.close()
-            for s in servers:
-                s.close()
 
     run(go())
 
 
 def test_wrong_key_is_reported_and_never_connects(plan_file):
     async def go():
-        robots, servers, urls = await _fake_robots(["r1"], key=b"\x01" * 32)
-        server = TwinServer(plan_path=plan_file, robots=[(urls[0], KEY)])
-        await server.start()
-        try:
+        async with _twin_on_fakes(plan_file, ["r1"], key=b"\x01" * 32) as (robots, server):
             ws = await _page(server)
             msg = await _until(ws, lambda m: m["type"] == "robot", [])
             assert not msg["connected"] and "refused our key" in msg["error"]
@@ -376,10 +361,6 @@ def test_wrong_key_is_reported_and_never_connects(plan_file):
             err = await _until(ws, lambda m: m["type"] == "error", [])
             assert "no robot is connected" in err["message"]
             await ws.close()
-        finally:
-            await server.close()
-            for s in servers:
-                s.close()
 
     run(go())
 
