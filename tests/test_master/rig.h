@@ -228,6 +228,24 @@ class Rig : public master::StepEventSink {
     return interpreter_.accept_job(job, now_ms_, &detail);
   }
 
+  // The job most fault tests run: from the standard start, foot B one full step forward
+  // (release B, move B to (4,0,0), grip B). Returns once the swing is under way (kMove).
+  void start_one_step_forward() {
+    const milabot_v1_Pose start = standard_start();
+    ASSERT_EQ(submit(1,
+                     {release_step(1, milabot_v1_Foot_FOOT_B),
+                      move_step(2, milabot_v1_MoveKind_MOVE_STEP_FULL, milabot_v1_Foot_FOOT_B,
+                                vec(4, 0, 0), milabot_v1_Heading_HEADING_PLUS_X),
+                      grip_step(3, milabot_v1_Foot_FOOT_B)},
+                     true, &start),
+              milabot_v1_ErrorCode_ERROR_NONE);
+    for (int ticks = 0; interpreter_.state() != master::Interpreter::State::kMove && ticks < 2000;
+         ++ticks) {
+      tick();
+    }
+    ASSERT_EQ(interpreter_.state(), master::Interpreter::State::kMove);
+  }
+
   std::vector<uint32_t> done_ids() const {
     std::vector<uint32_t> ids;
     for (const auto& e : events) {

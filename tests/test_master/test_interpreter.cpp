@@ -355,15 +355,8 @@ TEST(Interpreter, RealignsAfterAnInjectedBlockAndCompletes) {
 
 TEST(Interpreter, RealignmentIsBoundedThenFaultsAndHolds) {
   Rig rig;
-  const milabot_v1_Pose start = standard_start();
-  ASSERT_EQ(rig.submit(1,
-                       {release_step(1, B),
-                        move_step(2, milabot_v1_MoveKind_MOVE_STEP_FULL, B, vec(4, 0, 0), PX),
-                        grip_step(3, B)},
-                       true, &start),
-            milabot_v1_ErrorCode_ERROR_NONE);
-  int ticks = 0;
-  while (rig.interpreter_.state() != State::kMove && ticks++ < 2000) rig.tick();
+  const milabot_v1_Pose start = standard_start();  // for the jobs it must refuse afterwards
+  rig.start_one_step_forward();
   rig.run_ms(300);
   rig.joints_[2].set_blocked(true);  // for good
   EXPECT_FALSE(rig.run_until_idle(120000));
@@ -403,15 +396,7 @@ TEST(Interpreter, RealignmentIsBoundedThenFaultsAndHolds) {
 // the lift): the foot is within the seat tolerance of its patch, so the hold closes it there.
 TEST(Interpreter, AFailureOnTheSeatClosesTheSwingFootWhereItGrips) {
   Rig rig;
-  const milabot_v1_Pose start = standard_start();
-  ASSERT_EQ(rig.submit(1,
-                       {release_step(1, B),
-                        move_step(2, milabot_v1_MoveKind_MOVE_STEP_FULL, B, vec(4, 0, 0), PX),
-                        grip_step(3, B)},
-                       true, &start),
-            milabot_v1_ErrorCode_ERROR_NONE);
-  int ticks = 0;
-  while (rig.interpreter_.state() != State::kMove && ticks++ < 2000) rig.tick();
+  rig.start_one_step_forward();
   for (int j = 1; j <= 3; ++j) rig.joints_[j].set_blocked(true);  // the pitch joints cannot lift
   EXPECT_FALSE(rig.run_until_idle(120000));
   ASSERT_EQ(rig.interpreter_.state(), State::kFault);
@@ -427,15 +412,7 @@ TEST(Interpreter, AVanishedOrRebootedModuleFaultsTheJob) {
   for (int variant = 0; variant < 2; ++variant) {
     SCOPED_TRACE(variant == 0 ? "vanished" : "rebooted");
     Rig rig;
-    const milabot_v1_Pose start = standard_start();
-    ASSERT_EQ(rig.submit(1,
-                         {release_step(1, B),
-                          move_step(2, milabot_v1_MoveKind_MOVE_STEP_FULL, B, vec(4, 0, 0), PX),
-                          grip_step(3, B)},
-                         true, &start),
-              milabot_v1_ErrorCode_ERROR_NONE);
-    int ticks = 0;
-    while (rig.interpreter_.state() != State::kMove && ticks++ < 2000) rig.tick();
+    rig.start_one_step_forward();
     if (variant == 0) {
       rig.bus_.detach(0x13);
     } else {
