@@ -7,6 +7,10 @@
 import * as THREE from 'three';
 import { RobotView, staticPose } from './robots.js';
 import { describeStep } from './figures.js';
+import { footYaws } from './kinematics.js';
+
+// Steps during which both feet stay on their vertices.
+const STILL_STEPS = new Set(['release', 'grip', 'wait_sync']);
 
 const DEVIATION_MM = 10;
 const esc = (s) => String(s).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]);
@@ -102,6 +106,26 @@ export class LiveMode {
     return r ? { start: r.start } : null;
   }
 
+  // The anchored foot's world facing (radians). The plan's is what the planner expects, but the
+  // master may turn a foot on its patch (re-indexing a yaw joint near its limit) where the plan
+  // does not. While no step moves the robot both feet are on their reported vertices, and the
+  // facing is the quarter turn (feet land square) that puts the other sole on its own vertex; a
+  // swing keeps the facing its anchored foot had before it.
+  anchorFacing(s, p, anchored, joints, planned) {
+    const pose = s.telemetry?.pose;
+    const still = !s.stepId || STILL_STEPS.has(p?.seg?.kind);
+    if (still && pose?.footA && pose?.footB) {
+      const v = (f) => this.world.plan.vertexMm([f.x ?? 0, f.y ?? 0, f.z ?? 0]);
+      const [s0, s1] = anchored === 'A' ? [v(pose.footA), v(pose.footB)] : [v(pose.footB), v(pose.footA)];
+      if (Math.hypot(s1[0] - s0[0], s1[1] - s0[1]) > 1) {
+        const chain = Math.atan2(s1[1] - s0[1], s1[0] - s0[0]);
+        const quarter = Math.PI / 2;
+        s.facing = { anchored, theta: Math.round((chain - footYaws(joints)[anchored]) / quarter) * quarter };
+      }
+    }
+    return s.facing?.anchored === anchored ? s.facing.theta : planned;
+  }
+
   telemetry(id, t) {
     const s = this.state(id);
     s.telemetry = t;
@@ -132,8 +156,8 @@ export class LiveMode {
       const reportedFoot = anchored === 'A' ? t.pose?.footA : t.pose?.footB;
       const sole = plan.vertexMm([reportedFoot?.x ?? 0, reportedFoot?.y ?? 0, reportedFoot?.z ?? 0]);
       const before = p?.seg ? (p.running ? p.seg.before : p.seg.after) : p?.start;
-      const theta = before?.theta?.[anchored] ?? 0;
       const joints = [0, 1, 2, 3, 4].map((n) => t.joints?.[n]?.positionRad ?? 0);
+      const theta = this.anchorFacing(s, p, anchored, joints, before?.theta?.[anchored] ?? 0);
       poses.set(id, { anchored, sole, theta, joints, stepId: s.stepId || s.lastDone, kind: p?.seg?.kind ?? 'idle' });
       // the ghost: where the plan expects the robot once the current (or last) step is done
       const expected = p?.seg ? p.seg.after : p?.start;
