@@ -194,6 +194,23 @@ def stubs_dir(root: Path = ROOT) -> Path:
     return root / "tools" / "embedded" / "stubs"
 
 
+# Stand-in headers kept under names of their own: a file named SimpleFOC.h in the tree would pass
+# for a vendored copy of the library. The check writes a one-line header of the upstream name
+# (what the board files include) that includes the stand-in.
+FORWARDED_HEADERS = {"simplefoc": {"SimpleFOC.h": "simplefoc_api.h"}}
+
+
+def forwarded_includes(libraries: tuple[str, ...] | list[str], workdir: Path) -> list[str]:
+    out = workdir / "forwarded"
+    written = False
+    for name in libraries:
+        for upstream, standin in FORWARDED_HEADERS.get(name, {}).items():
+            out.mkdir(parents=True, exist_ok=True)
+            (out / upstream).write_text(f'#include "{standin}"  // tools/embedded/stubs/{name}\n')
+            written = True
+    return [f"-I{out}"] if written else []
+
+
 def board_sources(target: Target, root: Path = ROOT) -> list[Path]:
     """The real board layer: firmware/<module>/board/*.cpp."""
     return sorted((root / "firmware" / target.module / "board").glob("*.cpp"))
@@ -418,6 +435,7 @@ def check_target(target: Target, workdir: Path, root: Path = ROOT) -> Result:
         return result
     protocol = [f"-I{root / 'protocol' / 'src'}"]
     libs = [f"-I{stubs_dir(root) / name}" for name in target.libraries]
+    libs += forwarded_includes(target.libraries, workdir)
     core_libs = [f"-I{stubs_dir(root) / name}" for name in target.core_libraries]
     include = protocol + [f"-I{root / 'firmware' / target.module / 'core'}"] + core_libs
     c_sources: list[Path] = []

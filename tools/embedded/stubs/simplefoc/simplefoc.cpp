@@ -2,7 +2,7 @@
 // linked driver through their virtual interfaces (so the sensor's and driver's code stays
 // linked, as the real loopFOC() would keep it), the rest touches volatile stand-in registers.
 // Not upstream code: no FOC maths here.
-#include "BLDCMotor.h"
+#include "bldc_motor.h"
 #include "drivers/BLDCDriver3PWM.h"
 #include "../standin.h"
 

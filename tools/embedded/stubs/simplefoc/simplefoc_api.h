@@ -8,7 +8,7 @@
 #ifndef MILABOT_STUB_SIMPLEFOC_H
 #define MILABOT_STUB_SIMPLEFOC_H
 
-#include "BLDCMotor.h"
+#include "bldc_motor.h"
 #include "common/base_classes/Sensor.h"
 #include "common/foc_utils.h"
 #include "common/lowpass_filter.h"
