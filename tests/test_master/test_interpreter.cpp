@@ -110,6 +110,19 @@ TEST(Interpreter, WalksForwardSwappingTheAnchoredFoot) {
   EXPECT_EQ(rig.monitor_.violations(), 0u);
 }
 
+// While a carrier opens over `drop` (x, y, z set): leg A's yaw joint stays still on the swing (its
+// foot turns with the chain, which swivels on foot B's yaw joint), so its sole faces foot B, and
+// the chain from there ends on foot B, still at (2 pitch, 0, 0) of the standard start.
+void expect_hanging_from_foot_b(const Rig& rig, const master::Geometry& g, master::FootFrame* drop) {
+  EXPECT_NEAR(rig.interpreter_.setpoint().q[master::kYawA], 0.0f, 1e-3f);
+  drop->yaw = atan2f(-drop->y, 2 * g.pitch_m - drop->x);
+  master::FootFrame fb;
+  master::forward(g, *drop, rig.interpreter_.setpoint(), &fb);
+  EXPECT_NEAR(fb.x, 2 * g.pitch_m, 2e-3f);
+  EXPECT_NEAR(fb.y, 0.0f, 2e-3f);
+  EXPECT_NEAR(fb.z, 0.0f, 2e-3f);
+}
+
 TEST(Interpreter, CarrierStompSyncAndHomeSteps) {
   Rig rig;
   const milabot_v1_Pose start = standard_start();
@@ -140,15 +153,7 @@ TEST(Interpreter, CarrierStompSyncAndHomeSteps) {
       drop.x = (static_cast<float>(cell.x) + 0.5f) * g.pitch_m;
       drop.y = (static_cast<float>(cell.y) + 0.5f) * g.pitch_m;
       drop.z = (static_cast<float>(cell.z) + 1.5f) * g.pitch_m;
-      // Leg A's yaw joint stays still on the swing (its foot turns with the chain, which
-      // swivels on foot B's yaw joint): its sole faces foot B.
-      EXPECT_NEAR(rig.interpreter_.setpoint().q[master::kYawA], 0.0f, 1e-3f);
-      drop.yaw = atan2f(-drop.y, 2 * g.pitch_m - drop.x);
-      master::FootFrame fb;
-      master::forward(g, drop, rig.interpreter_.setpoint(), &fb);
-      EXPECT_NEAR(fb.x, 2 * g.pitch_m, 2e-3f);
-      EXPECT_NEAR(fb.y, 0.0f, 2e-3f);
-      EXPECT_NEAR(fb.z, 0.0f, 2e-3f);
+      expect_hanging_from_foot_b(rig, g, &drop);
       ++opened_over_cell;
     }
     prev = now;
@@ -208,13 +213,7 @@ TEST(Interpreter, PlaceWithSizeAimsAtTheFootprintCentre) {
         drop.x = c.x * g.pitch_m;
         drop.y = c.y * g.pitch_m;
         drop.z = c.z * g.pitch_m;
-        EXPECT_NEAR(rig.interpreter_.setpoint().q[master::kYawA], 0.0f, 1e-3f);
-        drop.yaw = atan2f(-drop.y, 2 * g.pitch_m - drop.x);
-        master::FootFrame fb;
-        master::forward(g, drop, rig.interpreter_.setpoint(), &fb);
-        EXPECT_NEAR(fb.x, 2 * g.pitch_m, 2e-3f);
-        EXPECT_NEAR(fb.y, 0.0f, 2e-3f);
-        EXPECT_NEAR(fb.z, 0.0f, 2e-3f);
+        expect_hanging_from_foot_b(rig, g, &drop);
         ++opened;
       }
       prev = now;
